@@ -1,0 +1,1 @@
+"""Element kernels and sparse assembly, vectorised over (elements, quadrature points)."""

@@ -1,0 +1,57 @@
+"""The discrete mechanical system: mesh + material + kinematics + element formulation.
+
+Assembles only what the scene asked for: small strain has no geometric terms, an elastic
+material has no plastic state to update, a displacement-only element has no condensed block.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from powdercompact.assembly.formulation import make_formulation
+from powdercompact.assembly.geometry import quadrature_geometry
+from powdercompact.assembly.gradient import displacement_gradient, gradient_operator
+from powdercompact.assembly.kinematics import KINEMATICS
+from powdercompact.assembly.sparse import SparsePattern, element_dofs
+from powdercompact.elements import get_family
+
+
+class MechanicalSystem:
+    """Residual f_int(u) and consistent tangent K(u) for one mesh, from a converged state."""
+
+    def __init__(self, mesh, material, *, section="axisymmetric", strain="finite",
+                 pressure="none"):
+        self.mesh = mesh
+        self.material = material
+        self.family = get_family(mesh.element)
+        points, weights = self.family.quadrature()
+        self.geom = quadrature_geometry(mesh.nodes, mesh.cells, self.family, section,
+                                        points, weights)
+        self.B = gradient_operator(self.geom)
+        self.kinematics = KINEMATICS[strain]()
+        self.formulation = make_formulation(pressure, self.geom, points)
+        self.edofs = element_dofs(mesh.cells)
+        self.n_dofs = 2 * len(mesh.nodes)
+        self.pattern = SparsePattern(self.edofs, self.n_dofs)
+
+    def initial_state(self) -> dict:
+        return self.material.initial_state(self.geom.shape)
+
+    def gradient(self, u: np.ndarray) -> np.ndarray:
+        """H (e, q, 3, 3) for a global displacement vector u (n_dofs,)."""
+        ue = u[self.edofs].reshape(len(self.edofs), -1, 2)
+        return displacement_gradient(self.B, ue)
+
+    def evaluate(self, u, state, tangent=True):
+        """Return (f_int (n_dofs,), K csr or None, ElementResponse) at u from ``state``."""
+        H = self.gradient(u)
+        mat = self.kinematics.update(self.material, H, state)
+        resp = self.formulation.response(self.B, H, mat, self.material, self.kinematics,
+                                         tangent=tangent)
+        n_e = len(self.edofs)
+        f = self.pattern.vector(resp.fe.reshape(n_e, -1))
+        K = None
+        if tangent:
+            n_l = self.edofs.shape[1]
+            K = self.pattern.matrix(resp.ke.reshape(n_e, n_l, n_l))
+        return f, K, resp

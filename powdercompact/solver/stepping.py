@@ -1,0 +1,80 @@
+"""Adaptive load stepping: cut back on divergence, grow on easy convergence, cap the step.
+
+The control parameter t runs from t_start to t_end (a strain magnitude for the unit cell, a
+load factor elsewhere). Every converged increment is committed and becomes a row of history.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+from powdercompact.errors import SolverFailure
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class StepOptions:
+    initial: float = 1e-3
+    max: float = 1e-2
+    min: float = 1e-7
+    growth: float = 1.5
+    cutback: float = 0.5
+    max_cutbacks: int = 10
+    easy_iterations: int = 4  # grow the step when Newton needed at most this many iterations
+
+
+@dataclass
+class StepLog:
+    """What the stepper did: one entry per converged increment, and the cut-backs."""
+
+    t: list = field(default_factory=list)
+    iterations: list = field(default_factory=list)
+    residuals: list = field(default_factory=list)
+    cutbacks: int = 0
+
+    @property
+    def increments(self) -> int:
+        return len(self.t)
+
+
+def run_steps(attempt, commit, t_start, t_end, options=None, progress=None):
+    """Advance t from t_start to t_end.
+
+    attempt(t, dt) -> NewtonResult tries one increment from the last committed state;
+    commit(t_new, result) -> bool stores it and returns True when a stop rule has fired.
+    Raises SolverFailure (with the StepLog as ``last``) when a step cannot be made to converge.
+    """
+    opt = options or StepOptions()
+    steplog = StepLog()
+    t, dt = t_start, min(opt.initial, opt.max)
+    span = t_end - t_start
+    sign = 1.0 if span >= 0 else -1.0
+    cuts_in_row = 0
+    while sign * (t_end - t) > 1e-12 * max(abs(span), 1.0):
+        dt = min(dt, opt.max, sign * (t_end - t))
+        result = attempt(t, sign * dt)
+        if not result.converged:
+            cuts_in_row += 1
+            steplog.cutbacks += 1
+            log.info("cut back at t=%.6g, dt=%.3g: %s", t, dt, result.message)
+            dt *= opt.cutback
+            if cuts_in_row > opt.max_cutbacks or dt < opt.min:
+                raise SolverFailure(
+                    f"no convergence at t = {t:.6g} after {cuts_in_row} cut-backs "
+                    f"(last step {dt / opt.cutback:.3g}): {result.message}; "
+                    "the last converged increment is kept", last=steplog)
+            continue
+        t += sign * dt
+        cuts_in_row = 0
+        steplog.t.append(t)
+        steplog.iterations.append(result.iterations)
+        steplog.residuals.append(list(result.residuals))
+        if progress is not None:
+            progress(t)
+        if commit(t, result):
+            break
+        if result.iterations <= opt.easy_iterations:
+            dt *= opt.growth
+    return steplog
