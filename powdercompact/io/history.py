@@ -1,0 +1,115 @@
+"""history.csv: one row per converged increment, readable while the run goes on.
+
+Rows are streamed to ``history.csv.part`` and flushed one by one, so a long run can be watched
+(``tail -f``) and a killed one keeps what it had done. Only a run that closes with success
+renames the file to ``history.csv``: a file of that name is always a complete history.
+Floats are written with ``repr`` (the shortest text that reads back to the same double), so
+``read_history`` returns exactly the numbers the solver produced.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import numpy as np
+
+# DESIGN "Outputs"; lengths over R0, stresses over sigma_y, areas over A0 = 4 pi R0^2.
+HISTORY_COLUMNS = (
+    "step", "Ez", "Er", "density", "H_R0", "R_R0", "a_R0", "b_R0", "pz_sy", "pr_sy",
+    "Sz_sy", "Sr_sy", "Sm_sy", "S_sy", "Az_A0", "Ar_A0", "As", "newton_iterations",
+)
+INTEGER_COLUMNS = frozenset({"step", "newton_iterations"})
+
+
+def _part(path: Path) -> Path:
+    return path.with_name(path.name + ".part")
+
+
+class HistoryWriter:
+    """Write ``columns`` (a subset of HISTORY_COLUMNS, kept in that order) row by row.
+
+    Use as a context manager, or call ``close(success=...)`` yourself; leaving the block
+    through an exception closes it unsuccessfully.
+    """
+
+    def __init__(self, path: str | os.PathLike, columns: Iterable[str]):
+        columns = list(columns)
+        unknown = [c for c in columns if c not in HISTORY_COLUMNS]
+        if unknown or not columns:
+            raise ValueError(f"history columns must be a non-empty subset of "
+                             f"{', '.join(HISTORY_COLUMNS)}; unknown: {', '.join(unknown)}")
+        self.columns = tuple(c for c in HISTORY_COLUMNS if c in columns)
+        self.path = Path(path)
+        self.part = _part(self.path)
+        self.rows = 0
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        # A complete history.csv of an earlier run must not sit beside this run's files.
+        self.path.unlink(missing_ok=True)
+        self._fh = open(self.part, "w", encoding="utf-8", newline="")
+        self._write_line(self.columns)
+
+    def write(self, row: Mapping[str, float]) -> None:
+        """Append one converged increment; ``row`` must hold exactly this writer's columns."""
+        if self._fh is None:
+            raise ValueError(f"history {self.path} is closed")
+        missing = [c for c in self.columns if c not in row]
+        extra = [c for c in row if c not in self.columns]
+        if missing or extra:
+            raise ValueError(f"history row: missing {missing}, unexpected {extra}")
+        self._write_line(_format(c, row[c]) for c in self.columns)
+        self.rows += 1
+
+    def close(self, success: bool) -> Path:
+        """Close the file; on success rename it to its final name. Returns where it is."""
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+            if success:
+                os.replace(self.part, self.path)
+        return self.path if success else self.part
+
+    def _write_line(self, fields: Iterable[str]) -> None:
+        self._fh.write(",".join(fields) + "\n")
+        self._fh.flush()
+
+    def __enter__(self) -> HistoryWriter:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.close(success=exc_type is None)
+
+
+def _format(column: str, value: float) -> str:
+    if column in INTEGER_COLUMNS:
+        if float(value) != int(value):
+            raise ValueError(f"history column {column} takes integers (got {value!r})")
+        return str(int(value))
+    return repr(float(value))  # float() first: repr(np.float64) is not a number in numpy 2
+
+
+def read_history(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """Columns of a history file (history.csv or a .part left by a failed run) as arrays.
+
+    A last row cut short by a kill is dropped.
+    step and newton_iterations come back as int64, everything else as float64.
+    """
+    text = Path(path).read_text(encoding="utf-8")
+    lines = text.splitlines()
+    if lines and not text.endswith("\n"):
+        lines.pop()  # a row cut short when a run was killed mid-write
+    if not lines:
+        raise ValueError(f"{path}: empty history file (no header)")
+    header = lines[0].split(",")
+    rows = [line.split(",") for line in lines[1:] if line.strip()]
+    bad = [i for i, r in enumerate(rows, 2) if len(r) != len(header)]
+    if bad:
+        raise ValueError(f"{path}: line {bad[0]} has the wrong number of fields")
+    table = list(zip(*rows, strict=True)) if rows else [()] * len(header)
+    return {
+        name: np.array([int(x) for x in col] if name in INTEGER_COLUMNS else
+                       [float(x) for x in col],
+                       dtype=np.int64 if name in INTEGER_COLUMNS else np.float64)
+        for name, col in zip(header, table, strict=True)
+    }

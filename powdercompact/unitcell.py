@@ -1,0 +1,74 @@
+"""Unit-cell measures of the paper's section 2 (eqs. 1-7), from one converged increment.
+
+Stresses and pressures are reported as compressive magnitudes (positive in compression), as
+the paper plots them; strains Ez = ln(H/R0), Er = ln(R/R0) are negative in compression.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def contact_extent(coord, gap, active_mask):
+    """Contact edge between the last node in contact and the first one out, from the gap.
+
+    Nodes are ordered from the contact's centre outwards; coord is the coordinate along the wall.
+    Near a smooth contact edge the gap grows as (coord - edge)^(3/2) (Hertz; Johnson 1985,
+    eq. 4.?); fitting g^(2/3) linearly through the first two open nodes and extrapolating to
+    zero places the edge between nodes instead of snapping it to the last node in contact.
+    """
+    if not active_mask.any():
+        return 0.0
+    j = int(np.nonzero(active_mask)[0].max())
+    if j + 2 >= len(coord):
+        return float(coord[j])
+    c1, c2 = coord[j + 1], coord[j + 2]
+    g1, g2 = np.maximum(gap[j + 1], 0.0) ** (2 / 3), np.maximum(gap[j + 2], 0.0) ** (2 / 3)
+    if g2 <= g1:
+        return float(coord[j])
+    edge = c1 - g1 * (c2 - c1) / (g2 - g1)
+    return float(np.clip(edge, coord[j], c1))
+
+
+def measures(R0, section, surface, x, top=None, lateral=None):
+    """Unit-cell quantities (dict) for one state.
+
+    surface: surface node ids ordered from the equator to the pole; x: current nodal positions
+    (n, 2); top / lateral: (wall, active node ids, force per active node) or None when the scene
+    has no such wall.
+    """
+    xs = x[surface]
+    H = top[0].position if top else float(xs[-1, 1])
+    R = lateral[0].position if lateral else float(xs[0, 0])
+    out = {"H_R0": H / R0, "R_R0": R / R0, "Ez": np.log(H / R0), "Er": np.log(R / R0)}
+    out["density"] = (2.0 / 3.0) * R0**3 / (R**2 * H)
+    Lz = Lr = a = b = 0.0
+    if top:
+        wall, act, force = top
+        on = np.isin(surface[::-1], act)  # from the pole outwards
+        a = contact_extent(xs[::-1, 0], wall.gap(xs[::-1]), on)
+        Lz = float(force.sum())
+    if lateral:
+        wall, act, force = lateral
+        on = np.isin(surface, act)  # from the equator upwards
+        b = contact_extent(xs[:, 1], wall.gap(xs), on)
+        Lr = 2.0 * float(force.sum())  # both halves of the annulus
+    out.update(a_R0=a / R0, b_R0=b / R0, Lz=Lz, Lr=Lr)
+    if section == "axisymmetric":
+        out.update(_axisymmetric_stresses(R0, H, R, a, b, Lz, Lr))
+    else:
+        # Plane strain, per unit thickness: the quadrant's wall force acts on the half width a.
+        out["pz"] = Lz / a if a > 0 else np.nan
+        out["Sz"] = Lz / R
+    return out
+
+
+def _axisymmetric_stresses(R0, H, R, a, b, Lz, Lr):
+    """Eqs. 2, 3, 6, 7 and the contact areas of DESIGN ("The unit cell")."""
+    Az, Ar, A0 = np.pi * a**2, 4.0 * np.pi * R * b, 4.0 * np.pi * R0**2
+    pz = Lz / Az if a > 0 else np.nan
+    pr = Lr / Ar if b > 0 else np.nan
+    Sz = Lz / (np.pi * R**2)
+    Sr = Lr / (4.0 * np.pi * R * H)
+    return {"pz": pz, "pr": pr, "Sz": Sz, "Sr": Sr, "Sm": (2.0 * Sr + Sz) / 3.0, "S": Sz - Sr,
+            "Az_A0": Az / A0, "Ar_A0": Ar / A0, "As": (Ar + 2.0 * Az) / A0}
