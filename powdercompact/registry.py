@@ -16,6 +16,7 @@ class Registry:
         self.group = group
         self.base = base
         self._classes: dict[str, type] = {}
+        self._from_entry_points: set[str] = set()
         self._loaded = False
 
     def register(self, cls: type, name: str | None = None) -> type:
@@ -33,6 +34,7 @@ class Registry:
             try:
                 cls = ep.load()
                 self.register(cls, ep.name)
+                self._from_entry_points.add(ep.name)
             except Exception as exc:  # a broken plugin must not break the others
                 warnings.warn(
                     f"plugin {ep.name!r} ({ep.value}) in group {self.group!r} was skipped: {exc}",
@@ -42,6 +44,9 @@ class Registry:
 
     def reload(self) -> None:
         """Look at the installed entry points again (after installing a plugin)."""
+        for name in self._from_entry_points:
+            self._classes.pop(name, None)
+        self._from_entry_points.clear()
         self._loaded = False
         self._load_entry_points()
 

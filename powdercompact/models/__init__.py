@@ -1,0 +1,30 @@
+"""Comparator models: closed-form predictions laid beside the finite-element results.
+
+``MODELS`` is the registry (entry-point group ``powdercompact.models``); ``models_table`` and
+``plot_models`` list and overlay whatever is installed.
+"""
+
+from powdercompact.models.base import (
+    MODELS,
+    QUANTITIES,
+    ComparatorModel,
+    OutOfValidityError,
+    YieldSurfaceModel,
+    format_interval,
+    parse_quantity,
+    quantity,
+)
+from powdercompact.models.listing import models_table, plot_models
+
+__all__ = [
+    "MODELS",
+    "QUANTITIES",
+    "ComparatorModel",
+    "OutOfValidityError",
+    "YieldSurfaceModel",
+    "format_interval",
+    "models_table",
+    "parse_quantity",
+    "plot_models",
+    "quantity",
+]

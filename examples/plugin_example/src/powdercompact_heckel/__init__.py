@@ -1,0 +1,1 @@
+"""Example plugin for powdercompact: Heckel's compaction equation as a comparator model."""
