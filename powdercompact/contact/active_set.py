@@ -34,8 +34,8 @@ def _constraints(base, walls, active, X):
     return Constraints(dofs, vals[first])
 
 
-def _update(walls, active, X, u, f_int, opt):
-    """New active sets, and whether anything changed."""
+def _update(walls, active, X, u, f_int, opt, penetration):
+    """New active sets, and whether anything changed; records how deep entering nodes were."""
     x = X + u.reshape(-1, 2)
     changed = False
     new = {}
@@ -46,7 +46,10 @@ def _update(walls, active, X, u, f_int, opt):
         forces = w.normal_forces(f_int, act)
         keep = act[forces >= -opt.force_tol * max(scale, 1e-300)]
         inactive = np.setdiff1d(w.candidates, act)
-        enter = inactive[w.gap(x[inactive]) < -opt.gap_tol]
+        gaps = w.gap(x[inactive])
+        enter = inactive[gaps < -opt.gap_tol]
+        for node, g in zip(enter, gaps[gaps < -opt.gap_tol]):
+            penetration[(w.label, int(node))] = max(-g, penetration.get((w.label, int(node)), 0))
         nxt = np.union1d(keep, enter)
         changed |= not np.array_equal(nxt, act)
         new[w.label] = nxt
@@ -55,19 +58,25 @@ def _update(walls, active, X, u, f_int, opt):
 
 def solve_with_contact(system, u0, state0, base, walls, active, newton_options=None,
                        solver=None, options=None):
-    """Converge one increment with contact; returns (NewtonResult, active sets)."""
+    """Converge one increment with contact; returns (NewtonResult, active sets).
+
+    ``result.penetration`` maps (wall, node) of each node that entered contact to how deep it
+    had gone before being held on the wall: the driver uses it to locate contact events.
+    """
     opt = options or ActiveSetOptions()
     X = system.mesh.nodes
     u = u0
     iterations = []
+    penetration = {}
     for _ in range(opt.max_changes):
         res = newton(system, u, state0, _constraints(base, walls, active, X),
                      options=newton_options, solver=solver)
         iterations.extend(res.residuals)
+        res.penetration = penetration
         if not res.converged:
             res.residuals = iterations
             return res, active
-        active, changed = _update(walls, active, X, res.u, res.f_int, opt)
+        active, changed = _update(walls, active, X, res.u, res.f_int, opt, penetration)
         if not changed:
             res.residuals = iterations
             return res, active

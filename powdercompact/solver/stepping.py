@@ -23,6 +23,7 @@ class StepOptions:
     cutback: float = 0.5
     max_cutbacks: int = 10
     easy_iterations: int = 4  # grow the step when Newton needed at most this many iterations
+    max_events: int = 8  # shortened attempts in a row to land on one event
 
 
 @dataclass
@@ -51,10 +52,17 @@ def run_steps(attempt, commit, t_start, t_end, options=None, progress=None):
     t, dt = t_start, min(opt.initial, opt.max)
     span = t_end - t_start
     sign = 1.0 if span >= 0 else -1.0
-    cuts_in_row = 0
+    cuts_in_row = events_in_row = 0
     while sign * (t_end - t) > 1e-12 * max(abs(span), 1.0):
         dt = min(dt, opt.max, sign * (t_end - t))
         result = attempt(t, sign * dt)
+        retry = getattr(result, "retry_factor", None)
+        if not result.converged and retry is not None and events_in_row < opt.max_events:
+            # An event (a node reaching a wall) lies inside the step: shorten it to land on it.
+            events_in_row += 1
+            dt *= retry
+            continue
+        events_in_row = 0
         if not result.converged:
             cuts_in_row += 1
             steplog.cutbacks += 1

@@ -1,0 +1,168 @@
+"""Runs load-path stages on a UnitCellModel: adaptive steps, contact, measures, observers.
+
+Every converged increment is passed to the observers as an ``Increment`` (history rows, VTK
+frames, checkpoints and progress all hang off this one event).
+"""
+
+from __future__ import annotations
+
+import copy
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from powdercompact.contact import solve_with_contact
+from powdercompact.errors import SolverFailure
+from powdercompact.solver.newton import NewtonOptions
+from powdercompact.solver.stepping import StepOptions, run_steps
+from powdercompact.unitcell import measures
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class CellState:
+    """The converged state of the cell: what a checkpoint stores."""
+
+    u: np.ndarray
+    material: dict
+    active: dict
+    positions: dict
+    step: int = 0
+    stage: int = 0
+
+    def copy(self):
+        return copy.deepcopy(self)
+
+
+@dataclass
+class Increment:
+    """One converged increment, as observers see it."""
+
+    model: object
+    cell: CellState
+    measures: dict
+    response: object
+    f_int: np.ndarray
+    iterations: int
+    residuals: list = field(default_factory=list)
+
+
+def initial_cell(model) -> CellState:
+    return CellState(np.zeros(model.system.n_dofs), model.system.initial_state(),
+                     {k: np.zeros(0, dtype=np.int64) for k in model.walls},
+                     {k: w.position for k, w in model.walls.items()})
+
+
+class Driver:
+    """Advance a model through stages; observers are callables taking an Increment."""
+
+    def __init__(self, model, *, newton=None, stepping=None, observers=(), progress=None):
+        self.model = model
+        self.newton = newton or NewtonOptions(force_floor=model.force_floor,
+                                              length_floor=1e-12 * model.R0)
+        self.stepping = stepping or StepOptions()
+        self.observers = list(observers)
+        self.progress = progress
+        self.pen_tol = model.penetration_tol
+        self.cell = initial_cell(model)
+        self.total_iterations = 0
+        self.cutbacks = 0
+        self.last = None
+
+    # -- one increment -------------------------------------------------------------------------
+    def solve_at(self, positions, cell=None):
+        """Converge the cell with the walls at ``positions`` from the committed state."""
+        cell = cell or self.cell
+        m = self.model
+        for label, pos in positions.items():
+            m.walls[label].position = pos
+        walls = list(m.walls.values())
+        return solve_with_contact(m.system, cell.u, cell.material, m.base, walls,
+                                  dict(cell.active), newton_options=self.newton)
+
+    def locate_contact_event(self, res):
+        """Reject a step in which a node went deeper than pen_tol into a wall before being held.
+
+        Sets res.retry_factor to the fraction of the step at which the deepest entering node
+        touched (from its gap at the start of the step), so the stepper lands on the event.
+        """
+        if not res.converged or not res.penetration:
+            return
+        (label, node), pen = max(res.penetration.items(), key=lambda kv: kv[1])
+        if pen <= self.pen_tol:
+            return
+        wall = self.model.walls[label]
+        x0 = self.model.mesh.nodes[node, wall.component] + self.cell.u[2 * node + wall.component]
+        g0 = max(self.cell.positions[label] - x0, 0.0)
+        res.converged = False
+        res.retry_factor = float(np.clip((g0 + 0.5 * self.pen_tol) / (g0 + pen), 0.02, 0.95))
+        res.message = f"node {node} entered the {label} wall {pen:.2e} deep: shortening the step"
+
+    def commit(self, positions, res, active):
+        c = self.cell
+        c.u, c.material, c.active, c.positions = res.u, res.state, active, dict(positions)
+        c.step += 1
+        inc = Increment(self.model, c, self.measure(res.u, res.f_int, active), res.response,
+                        res.f_int, res.iterations, res.residuals)
+        self.total_iterations += res.iterations
+        self.last = inc
+        for obs in self.observers:
+            obs(inc)
+        return inc
+
+    def measure(self, u, f_int, active):
+        m = self.model
+        x = m.mesh.nodes + u.reshape(-1, 2)
+        walls = {k: (w, active[k], w.normal_forces(f_int, active[k])) for k, w in m.walls.items()}
+        out = measures(m.R0, m.section, m.surface, x, walls.get("top"), walls.get("lateral"))
+        sy = getattr(m.material, "sigma_y", None) or 1.0
+        for key in ("pz", "pr", "Sz", "Sr", "Sm", "S"):
+            if key in out:
+                out[f"{key}_sy"] = out[key] / sy
+        return out
+
+    # -- stages ----------------------------------------------------------------------------------
+    def run(self, path, stop):
+        """Run one strain-driven stage (or an unload) until its stop rule fires."""
+        if path.force_controlled:
+            return self.unload()
+        m = self.model
+        missing = set(path.walls) - set(m.walls)
+        if missing:
+            raise ValueError(f"{path.describe()} drives walls {sorted(missing)} "
+                             "that this model does not have")
+        start = self._strains()
+        t_end = stop.t_end(path, start)
+
+        def attempt(t, dt):
+            res, active = self.solve_at(path.positions(m.R0, start, t + dt))
+            attempt.active = active
+            self.locate_contact_event(res)
+            return res
+
+        def commit(t, res):
+            inc = self.commit(path.positions(m.R0, start, t), res, attempt.active)
+            return stop.reached(inc.measures)
+
+        try:
+            steplog = run_steps(attempt, commit, 0.0, t_end, self.stepping, self.progress)
+        except SolverFailure as exc:
+            self.cutbacks += exc.last.cutbacks if exc.last else 0
+            raise
+        self.cutbacks += steplog.cutbacks
+        self.cell.stage += 1
+        return steplog
+
+    def _strains(self):
+        """(Er, Ez) of the committed state, from wall positions or the particle's extent."""
+        if self.last is not None:
+            return self.last.measures["Er"], self.last.measures["Ez"]
+        return 0.0, 0.0
+
+    def unload(self, tol=1e-6, max_corrections=20, substeps=4):
+        """Retreat the walls until every wall load is below tol x its peak (force control to 0)."""
+        from powdercompact.solver.wall_control import unload
+
+        return unload(self, tol=tol, max_corrections=max_corrections, substeps=substeps)

@@ -1,0 +1,59 @@
+"""The unit-cell model: mesh, material, element, symmetry conditions and the walls it needs.
+
+Only what is asked for is built: a uniaxial model has no lateral wall, a radial one no top wall.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from powdercompact.assembly.system import MechanicalSystem
+from powdercompact.contact import FlatWall
+from powdercompact.solver.newton import Constraints
+
+WALL_NORMALS = {"top": "z", "lateral": "r"}
+
+
+def symmetry_constraints(mesh) -> Constraints:
+    """u_r = 0 on the axis r = 0 and u_z = 0 on the symmetry plane z = 0 (paper, Fig. 3)."""
+    dofs = np.concatenate([2 * mesh.node_sets["axis"], 2 * mesh.node_sets["symmetry"] + 1])
+    dofs = np.unique(dofs)
+    return Constraints(dofs, np.zeros(len(dofs)))
+
+
+class UnitCellModel:
+    """One sphere (or cylinder) quadrant between rigid frictionless walls at H and R.
+
+    walls: the labels among ("top", "lateral") that this scene has; both start touching the
+    particle, H = R = R0 (pole and equator).
+    """
+
+    def __init__(self, mesh, material, *, R0=1.0, section="axisymmetric", strain="finite",
+                 pressure="P0", walls=("top", "lateral"), surface="surface"):
+        unknown = set(walls) - set(WALL_NORMALS)
+        if unknown:
+            raise ValueError(f"unknown walls {sorted(unknown)}; allowed: top, lateral")
+        self.mesh = mesh
+        self.R0 = float(R0)
+        self.section = section
+        self.material = material
+        self.system = MechanicalSystem(mesh, material, section=section, strain=strain,
+                                       pressure=pressure)
+        self.base = symmetry_constraints(mesh)
+        self.surface = np.asarray(mesh.node_sets[surface])
+        self.walls = {label: FlatWall(label, self.surface, self.R0, WALL_NORMALS[label])
+                      for label in walls}
+
+    @property
+    def penetration_tol(self) -> float:
+        """How deep a node may enter a wall within a step: 5 % of the yield displacement
+        (sigma_y / E) x (smallest surface edge), so a new contact never jumps the load."""
+        xs = self.mesh.nodes[self.surface]
+        h = float(np.linalg.norm(np.diff(xs, axis=0), axis=1).min())
+        sy = getattr(self.material, "sigma_y", None) or 1e-3 * self.material.E
+        return 0.05 * sy / self.material.E * h
+
+    @property
+    def force_floor(self) -> float:
+        """1e-5 E R0^2: below tol times this, a residual is round-off (noise ~ 1e-13 E R0^2)."""
+        return 1e-5 * float(self.material.E) * self.R0**2

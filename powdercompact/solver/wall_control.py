@@ -1,0 +1,71 @@
+"""Force control of the walls, solved by displacement: find the wall positions at given loads.
+
+A force-driven wall that loses contact has no stiffness, so the walls are always driven by
+displacement and the positions are found by Newton's method on the wall loads, with the wall
+stiffness S = dL/dpos condensed exactly from the tangent (DESIGN, "Load paths").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from powdercompact.solver.linear import SuperLU
+
+
+def wall_stiffness(driver):
+    """S[w', w] = d(load on w') / d(position of w) at the committed state (elastic unloading)."""
+    m, c = driver.model, driver.cell
+    _, K, _ = m.system.evaluate(c.u, c.material)
+    labels = [k for k in m.walls if len(c.active[k])]
+    held = [m.walls[k].dofs(c.active[k]) for k in labels]
+    p = np.unique(np.concatenate([m.base.dofs, *held]))
+    free = np.setdiff1d(np.arange(m.system.n_dofs), p)
+    E = np.zeros((m.system.n_dofs, len(labels)))
+    for j, dofs in enumerate(held):
+        E[dofs, j] = 1.0  # a unit wall move shifts every held normal dof by one
+    Kc = K.tocsc()
+    X = SuperLU().solve(Kc[free][:, free], -(Kc[free][:, p] @ E[p]))
+    dR = Kc[p][:, p] @ E[p] + Kc[p][:, free] @ X  # change of reactions on the held dofs
+    dRfull = np.zeros_like(E)
+    dRfull[p] = dR
+    S = np.array([[-dRfull[dofs, j].sum() for j in range(len(labels))] for dofs in held])
+    return labels, S
+
+
+def wall_loads(driver):
+    m, c, inc = driver.model, driver.cell, driver.last
+    return {k: float(w.normal_forces(inc.f_int, c.active[k]).sum()) for k, w in m.walls.items()}
+
+
+def unload(driver, tol=1e-6, max_corrections=20, substeps=4):
+    """Move the walls to zero load; every sub-step is a converged, committed increment."""
+    peak = max(abs(v) for v in wall_loads(driver).values()) or 1.0
+    for k in range(max_corrections):
+        loads = wall_loads(driver)
+        labels, S = wall_stiffness(driver)
+        if all(abs(loads[w]) <= tol * peak for w in labels):
+            break
+        pos = np.array([driver.cell.positions[w] for w in labels])
+        target = pos - np.linalg.solve(S, [loads[w] for w in labels])
+        n_sub = substeps if k == 0 else 1
+        for s in range(1, n_sub + 1):
+            positions = dict(driver.cell.positions)
+            positions.update(zip(labels, pos + s / n_sub * (target - pos)))
+            res, active = driver.solve_at(positions)
+            if not res.converged:
+                from powdercompact.errors import SolverFailure
+
+                raise SolverFailure(f"unloading failed: {res.message}")
+            driver.commit(positions, res, active)
+    _touch_open_walls(driver)
+    driver.cell.stage += 1
+    return wall_loads(driver), peak
+
+
+def _touch_open_walls(driver):
+    """A wall left with no node in contact is moved back onto the particle (zero gap, no load)."""
+    m, c = driver.model, driver.cell
+    x = m.mesh.nodes + c.u.reshape(-1, 2)
+    for k, w in m.walls.items():
+        if len(c.active[k]) == 0:
+            w.position = c.positions[k] = float(x[w.candidates, w.component].max())
