@@ -1,0 +1,208 @@
+"""Output fields of one converged increment as plain arrays (what a VTK frame carries).
+
+Pure functions of an :class:`powdercompact.driver.Increment`; nothing is stored, and
+:func:`frame_fields` computes only the fields asked for (the Cauchy stress once, if any
+stress field is asked for).
+
+Conventions (docs/architecture.md): tensors (e, q, 3, 3) in the order (r, z, theta)
+(plane strain: (x, y, out-of-plane)); cell fields are volume-weighted averages over the
+quadrature points of each cell:
+
+- stress-type fields (Cauchy stress, von Mises, pressure) are current-configuration densities,
+  so they are averaged with the current volume weights J dV (dV = ``geom.dV``, the reference
+  weight; J = 1 at small strain): <sigma> = sum_q sigma J dV / sum_q J dV;
+- the effective plastic strain is a material quantity, averaged with the reference dV.
+
+Signs: ``stress`` is the Cauchy stress with tension > 0 as (rr, zz, tt, rz); ``pressure`` is
+the mean pressure -tr(sigma)/3, **positive in compression** (unlike ``ElementResponse.pressure``,
+which is tension > 0); ``contact_pressure`` is the wall's normal traction, positive in
+compression.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from powdercompact.materials.base import equivalent_plastic_strain
+
+I3 = np.eye(3)
+CELL_FIELDS = ("stress", "von_mises", "pressure", "eff_plastic_strain")
+POINT_FIELDS = ("displacement", "contact_status", "contact_pressure")
+FIELDS = POINT_FIELDS + CELL_FIELDS
+STATUS_CODE = {"z": 1, "r": 2}  # contact_status: 0 free, 1 top (z) wall, 2 lateral (r), 3 both
+GAUSS3 = (np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)]), np.array([5.0, 8.0, 5.0]) / 9.0)
+
+
+# -- stresses -------------------------------------------------------------------------------------
+def deformation_gradient(inc) -> np.ndarray:
+    """F = I + H (e, q, 3, 3) at the increment's displacement."""
+    return I3 + inc.model.system.gradient(inc.cell.u)
+
+
+def cauchy_stress(inc) -> np.ndarray:
+    """Cauchy stress sigma (e, q, 3, 3): P F^T / J at finite strain, P itself at small strain.
+
+    ``inc.response.P`` is the first Piola stress including the volumetric part (the mixed
+    element's projected pressure where it has one).
+    """
+    P = inc.response.P
+    if not inc.model.system.kinematics.finite:
+        return P
+    F = deformation_gradient(inc)
+    J = np.linalg.det(F)  # (e, q)
+    return np.einsum("eqik,eqjk->eqij", P, F) / J[..., None, None]
+
+
+def current_weights(inc) -> np.ndarray:
+    """Current volume weights J dV (e, q) (dV at small strain)."""
+    dV = inc.model.system.geom.dV
+    if not inc.model.system.kinematics.finite:
+        return dV
+    return np.linalg.det(deformation_gradient(inc)) * dV
+
+
+def cell_average(values: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """sum_q w v / sum_q w per cell: values (e, q, ...) and weights (e, q) -> (e, ...)."""
+    values = np.asarray(values)
+    w = weights.reshape(weights.shape + (1,) * (values.ndim - 2))  # (e, q, 1, ...)
+    return (values * w).sum(axis=1) / w.sum(axis=1)
+
+
+def stress_components(sigma: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) symmetric tensors -> (..., 4) components (rr, zz, tt, rz)."""
+    return np.stack(
+        [sigma[..., 0, 0], sigma[..., 1, 1], sigma[..., 2, 2], sigma[..., 0, 1]], axis=-1
+    )
+
+
+def von_mises(sigma: np.ndarray) -> np.ndarray:
+    """sqrt(3/2 s : s) with s = dev sigma, (..., 3, 3) -> (...)."""
+    s = sigma - np.trace(sigma, axis1=-2, axis2=-1)[..., None, None] * I3 / 3.0
+    return np.sqrt(1.5 * np.einsum("...ij,...ij->...", s, s))
+
+
+def mean_pressure(sigma: np.ndarray) -> np.ndarray:
+    """-tr(sigma) / 3 (...), positive in compression."""
+    return -np.trace(sigma, axis1=-2, axis2=-1) / 3.0
+
+
+def eff_plastic_strain(inc) -> np.ndarray:
+    """Cell average (reference dV) of the paper's sqrt(2/3 eps_p : eps_p), (e,).
+
+    A material without a plastic strain in its state (no "eps_p") gives zeros.
+    """
+    state = inc.cell.material
+    dV = inc.model.system.geom.dV
+    if "eps_p" not in state:
+        return np.zeros(len(dV))
+    return cell_average(equivalent_plastic_strain(state), dV)
+
+
+# -- contact --------------------------------------------------------------------------------------
+def contact_status(inc) -> np.ndarray:
+    """(n,) int32 per node: 0 free, 1 on the top (z) wall, 2 on the lateral (r) wall, 3 both."""
+    status = np.zeros(len(inc.model.mesh.nodes), dtype=np.int32)
+    for label, wall in inc.model.walls.items():
+        status[inc.cell.active.get(label, [])] += STATUS_CODE[wall.normal]
+    return status
+
+
+def surface_edges(model) -> np.ndarray:
+    """The surface's edges (m, 2 or 3) as (start, end[, mid]).
+
+    The mesh edge set whose nodes are the model's surface nodes; failing that, edges chained
+    from the surface node ids in order (linear pairs, or (2i, 2i+2, 2i+1) for quadratic cells).
+    """
+    mesh, surface = model.mesh, np.asarray(model.surface)
+    for edges in mesh.edge_sets.values():
+        if np.array_equal(np.unique(edges), np.unique(surface)):
+            return edges
+    if mesh.cells.shape[1] in (6, 8, 9):
+        return np.stack([surface[0:-1:2], surface[2::2], surface[1::2]], axis=1)
+    return np.stack([surface[:-1], surface[1:]], axis=1)
+
+
+def _edge_shape(k: int, xi: np.ndarray) -> np.ndarray:
+    """(g, k) shape functions on xi in [-1, 1] for node order (start, end[, mid])."""
+    if k == 2:
+        return np.stack([(1 - xi) / 2, (1 + xi) / 2], axis=1)
+    return np.stack([xi * (xi - 1) / 2, xi * (xi + 1) / 2, 1 - xi**2], axis=1)
+
+
+def _edge_dshape(k: int, xi: np.ndarray) -> np.ndarray:
+    """(g, k) derivatives d/dxi of :func:`_edge_shape`."""
+    if k == 2:
+        return np.tile([-0.5, 0.5], (len(xi), 1))
+    return np.stack([xi - 0.5, xi + 0.5, -2 * xi], axis=1)
+
+
+def tributary_areas(model, x: np.ndarray, wall) -> np.ndarray:
+    """(n,) area of the wall that each surface node carries, in the configuration ``x`` (n, 2).
+
+    The consistent (shape-function) area A_a = sum_edges int N_a rho |dt/dxi| dxi, where t is
+    the coordinate along the wall (r for the top wall, z for the lateral one) and rho = 2 pi r
+    in axisymmetry (full revolution, as the nodal forces are) or 1 in plane strain (per unit
+    thickness). On a linear edge (i, j) node i gets 2 pi |t_j - t_i| (2 r_i + r_j) / 6: to first
+    order the "2 pi r_i times half the adjacent edge lengths along the wall", but exact for a
+    uniform pressure and non-zero at the pole r = 0, where that rule would give 0. The areas of
+    all nodes sum to the exact projected area (pi r_max^2 for the top wall). Non-surface nodes: 0.
+    """
+    edges = surface_edges(model)  # (m, k)
+    k = edges.shape[1]
+    xi, w = GAUSS3  # exact: N (deg 2) * r (deg 2) * dt/dxi (deg 1) = 5
+    N, dN = _edge_shape(k, xi), _edge_dshape(k, xi)  # (g, k)
+    t = x[edges, 1 - wall.component]  # (m, k) coordinate along the wall
+    dt = np.abs(t @ dN.T)  # (m, g)
+    rho = 2 * np.pi * (x[edges, 0] @ N.T) if model.section == "axisymmetric" else 1.0
+    per_node = np.einsum("g,ga,mg->ma", w, N, rho * dt)  # (m, k)
+    areas = np.zeros(len(x))
+    np.add.at(areas, edges, per_node)
+    return areas
+
+
+def current_positions(inc) -> np.ndarray:
+    """(n, 2) nodal positions X + u."""
+    return inc.model.mesh.nodes + inc.cell.u.reshape(-1, 2)
+
+
+def contact_pressure(inc) -> np.ndarray:
+    """(n,) normal contact pressure (> 0 compressive): nodal wall force / tributary area.
+
+    Zero off contact; a node held by both walls gets the larger of its two pressures.
+    """
+    x = current_positions(inc)
+    p = np.zeros(len(x))
+    for label, wall in inc.model.walls.items():
+        nodes = np.asarray(inc.cell.active.get(label, []), dtype=np.int64)
+        if not len(nodes):
+            continue
+        force = wall.normal_forces(inc.f_int, nodes)
+        p[nodes] = np.maximum(p[nodes], force / tributary_areas(inc.model, x, wall)[nodes])
+    return p
+
+
+# -- all together ---------------------------------------------------------------------------------
+def frame_fields(inc, fields=FIELDS) -> tuple[dict, dict]:
+    """(point_data, cell_data) of the asked-for ``fields`` (see :data:`FIELDS`).
+
+    ``"displacement"`` is not returned here: a frame always carries it (it places the nodes).
+    """
+    unknown = set(fields) - set(FIELDS)
+    if unknown:
+        raise ValueError(f"unknown fields {sorted(unknown)}; available: {list(FIELDS)}")
+    point, cell = {}, {}
+    if "contact_status" in fields:
+        point["contact_status"] = contact_status(inc)
+    if "contact_pressure" in fields:
+        point["contact_pressure"] = contact_pressure(inc)
+    if {"stress", "von_mises", "pressure"} & set(fields):
+        sigma, w = cauchy_stress(inc), current_weights(inc)  # (e, q, 3, 3), (e, q)
+        if "stress" in fields:
+            cell["stress"] = stress_components(cell_average(sigma, w))  # (e, 4)
+        if "von_mises" in fields:
+            cell["von_mises"] = cell_average(von_mises(sigma), w)
+        if "pressure" in fields:
+            cell["pressure"] = cell_average(mean_pressure(sigma), w)
+    if "eff_plastic_strain" in fields:
+        cell["eff_plastic_strain"] = eff_plastic_strain(inc)
+    return point, cell

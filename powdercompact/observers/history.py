@@ -1,0 +1,105 @@
+"""History rows: one per converged increment, in memory and (optionally) in history.csv.
+
+Which columns a run writes depends on its walls and its section (DESIGN, "Outputs": "with these
+columns where they apply"); :func:`history_columns` is the one place that decides:
+
+- ``step``, ``Ez``, ``Er``, ``density``, ``H_R0``, ``R_R0``, ``Sz_sy`` and ``newton_iterations``
+  are always written. Without a lateral wall (uniaxial, Sr = 0) R is the mid-section radius (the
+  r of the surface point at z = 0); without a top wall (radial, Sz = 0) H is the height of the
+  pole.
+- The top contact ``a_R0``, ``pz_sy`` (and, axisymmetric, ``Az_A0``) only with a top wall; the
+  lateral contact ``b_R0``, ``pr_sy`` (and ``Ar_A0``) only with a lateral wall.
+- Axisymmetric runs always write ``Sr_sy``, ``Sm_sy``, ``S_sy`` and ``As``: a missing wall
+  carries no load, so its macroscopic stress is exactly 0 by definition (Sr = 0 in uniaxial
+  compression, Sz = 0 in radial compression) and Sm, S, As follow from the other wall alone.
+- Plane strain (the cylinder of section 4.1) has stresses per unit thickness for the top wall
+  only (``pz_sy``, ``Sz_sy``); the measures define no pr, Sr, Sm, S or contact areas there, so
+  those columns are not written.
+
+Density: (2/3) R0^3 / (R^2 H) for the sphere (DESIGN, "The unit cell"); for a plane-strain
+cylinder the history writes the area fraction of the cylinder in its cell,
+pi R0^2 / (4 R H) (initially pi/4), rather than the sphere's formula.
+
+``pz_sy`` / ``pr_sy`` are NaN while the contact has no extent (a = 0 or b = 0).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from powdercompact.io.history import HISTORY_COLUMNS, HistoryWriter
+
+ALWAYS = ("step", "Ez", "Er", "density", "H_R0", "R_R0", "Sz_sy", "newton_iterations")
+TOP = {"axisymmetric": ("a_R0", "pz_sy", "Az_A0"), "plane_strain": ("a_R0", "pz_sy")}
+LATERAL = {"axisymmetric": ("b_R0", "pr_sy", "Ar_A0"), "plane_strain": ("b_R0",)}
+AXISYMMETRIC_ONLY = ("Sr_sy", "Sm_sy", "S_sy", "As")
+
+
+def history_columns(walls, section: str) -> tuple[str, ...]:
+    """The history columns a run with these walls and this section writes (DESIGN order)."""
+    if section not in TOP:
+        raise ValueError(f"unknown section {section!r}; allowed: {', '.join(TOP)}")
+    cols = set(ALWAYS)
+    if "top" in walls:
+        cols.update(TOP[section])
+    if "lateral" in walls:
+        cols.update(LATERAL[section])
+    if section == "axisymmetric":
+        cols.update(AXISYMMETRIC_ONLY)
+    return tuple(c for c in HISTORY_COLUMNS if c in cols)
+
+
+def history_row(inc, columns) -> dict[str, float]:
+    """The values of ``columns`` at one converged increment."""
+    m = inc.measures
+    row = {}
+    for c in columns:
+        if c == "step":
+            row[c] = int(inc.cell.step)
+        elif c == "newton_iterations":
+            row[c] = int(inc.iterations)
+        elif c == "density" and inc.model.section == "plane_strain":
+            row[c] = math.pi / 4.0 / (float(m["R_R0"]) * float(m["H_R0"]))
+        else:
+            row[c] = float(m.get(c, 0.0 if c in ("Sr_sy", "Sz_sy") else math.nan))
+    return row
+
+
+class HistoryObserver:
+    """Collect one row per increment; stream them to ``path`` (history.csv) when it is given.
+
+    The file is written through :class:`~powdercompact.io.history.HistoryWriter`: rows go to
+    ``history.csv.part`` and only ``close(success=True)`` renames it to ``history.csv``.
+    ``stages`` records the (1-based) stage number of each row, from the cell's stage counter.
+    """
+
+    def __init__(self, columns, path: str | os.PathLike | None = None):
+        self.columns = tuple(c for c in HISTORY_COLUMNS if c in set(columns))
+        self.rows: dict[str, list] = {c: [] for c in self.columns}
+        self.stages: list[int] = []
+        self.writer = HistoryWriter(path, self.columns) if path is not None else None
+
+    def __call__(self, inc) -> None:
+        row = history_row(inc, self.columns)
+        if self.writer is not None:
+            self.writer.write(row)
+        for c, v in row.items():
+            self.rows[c].append(v)
+        self.stages.append(int(inc.cell.stage) + 1)
+
+    def __len__(self) -> int:
+        return len(self.stages)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The columns as arrays: int64 for step and newton_iterations, float64 otherwise."""
+        return {c: np.array(v, dtype=np.int64 if c in ("step", "newton_iterations")
+                            else np.float64) for c, v in self.rows.items()}
+
+    def close(self, success: bool):
+        """Close the file (renamed to history.csv on success); returns its path, or None."""
+        if self.writer is None:
+            return None
+        return self.writer.close(success)

@@ -1,0 +1,138 @@
+"""VTK frames of a run: an observer that writes .vtu frames and their .pvd series.
+
+:class:`VtkObserver` is called with every converged :class:`~powdercompact.driver.Increment`
+and writes a frame when asked to: every ``every`` steps, and/or at the first increment at or
+past each listed strain Ez (compaction drives Ez down: Ez <= target) or density (up:
+density >= target). Each frame goes to the series ``section`` (the deformed quadrant) and, when
+``revolve > 0``, to the series ``solid`` (the mirrored section revolved into 3D with ``revolve``
+sectors). The series' time is -Ez, the compressive axial strain. Files are written atomically
+and the .pvd is rewritten after each frame (:class:`powdercompact.io.pvd.PvdSeries`), so a run
+that stops anywhere leaves a readable series. No pyvista here: meshio writes the files.
+
+An observer that is asked for nothing (``every=0`` and no targets) writes nothing, not even
+its directory.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from powdercompact.io.pvd import PvdSeries
+from powdercompact.io.vtk_frames import Frame
+from powdercompact.mesh.base import CELL_TYPES
+from powdercompact.observers.fields import FIELDS, frame_fields
+
+TOL = 1e-12  # targets are met from one side, as in powdercompact.loadpaths.stops
+
+
+def increment_frame(inc, fields=FIELDS) -> Frame:
+    """The section at ``inc`` as a :class:`Frame`: time -Ez, walls (normal, current position)."""
+    model = inc.model
+    point, cell = frame_fields(inc, fields)
+    walls = [(w.normal, float(inc.cell.positions[label])) for label, w in model.walls.items()]
+    return Frame(
+        nodes=model.mesh.nodes,
+        displacement=inc.cell.u.reshape(-1, 2),
+        cells=model.mesh.cells,
+        cell_type=CELL_TYPES[model.mesh.element],
+        time=-float(inc.measures["Ez"]),
+        point_data=point,
+        cell_data=cell,
+        walls=walls,
+    )
+
+
+class VtkObserver:
+    """Write VTK frames of chosen increments (see the module docstring).
+
+    ``fields`` picks the arrays (:data:`powdercompact.observers.fields.FIELDS`); the
+    displacement is always written, as it places the nodes. ``resume=True`` appends to existing
+    series (a run restarted from a checkpoint) and skips the Ez targets already written.
+    ``frames`` lists the (time, path) of the section frames written by this observer.
+    """
+
+    def __init__(
+        self,
+        directory: str | os.PathLike,
+        *,
+        every: int = 0,
+        at_Ez=(),
+        at_density=(),
+        revolve: int = 0,
+        fields=FIELDS,
+        resume: bool = False,
+    ):
+        unknown = set(fields) - set(FIELDS)
+        if unknown:
+            raise ValueError(f"unknown fields {sorted(unknown)}; available: {list(FIELDS)}")
+        if every < 0 or (revolve and revolve < 3):
+            raise ValueError(f"need every >= 0 and revolve 0 or >= 3; got {every}, {revolve}")
+        self.directory = Path(directory)
+        self.every, self.revolve, self.fields = int(every), int(revolve), tuple(fields)
+        self.pending_Ez = sorted(float(v) for v in at_Ez)[::-1]  # the nearest (largest) first
+        self.pending_density = sorted(float(v) for v in at_density)
+        self.resume = resume
+        self.section: PvdSeries | None = None
+        self.solid: PvdSeries | None = None
+        self.frames: list[tuple[float, Path]] = []
+        self.closed = False
+        if resume:
+            self.skip_written()
+
+    @property
+    def asked(self) -> bool:
+        """Whether this observer would ever write anything."""
+        return self.every > 0 or bool(self.pending_Ez) or bool(self.pending_density)
+
+    def due(self, inc) -> bool:
+        """Whether ``inc`` gets a frame; consumes every target it meets."""
+        by_step = self.every > 0 and inc.cell.step % self.every == 0
+        Ez, density = inc.measures["Ez"], inc.measures["density"]
+        n_ez, n_rho = len(self.pending_Ez), len(self.pending_density)
+        self.pending_Ez = [t for t in self.pending_Ez if not Ez <= t + TOL]
+        self.pending_density = [t for t in self.pending_density if not density >= t - TOL]
+        return by_step or len(self.pending_Ez) < n_ez or len(self.pending_density) < n_rho
+
+    def __call__(self, inc) -> Path | None:
+        """Write a frame of ``inc`` if it is due; return the section frame's path."""
+        if self.closed:
+            raise RuntimeError("VtkObserver called after close()")
+        if not self.asked or not self.due(inc):
+            return None
+        frame = increment_frame(inc, self.fields)
+        self._open(inc.model)
+        path = self.section.write(frame)
+        if self.solid is not None:
+            self.solid.write(frame)
+        self.frames.append((frame.time, path))
+        return path
+
+    def _open(self, model) -> None:
+        if self.section is not None:
+            return
+        if self.revolve and model.section != "axisymmetric":
+            raise ValueError("revolve needs an axisymmetric model, not " + repr(model.section))
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self.section = PvdSeries(self.directory, "section", resume=self.resume)
+        if self.revolve:
+            self.solid = PvdSeries(
+                self.directory, "solid", revolve=self.revolve, resume=self.resume
+            )
+
+    def skip_written(self) -> None:
+        """On resume, drop the Ez targets already covered by the existing section series."""
+        series = PvdSeries(self.directory, "section", resume=True)
+        done = max((t for t, _ in series.entries), default=None)
+        if done is not None:
+            self.pending_Ez = [t for t in self.pending_Ez if -t > done + TOL]
+
+    def close(self) -> None:
+        """Finish: every frame and the .pvd are already complete on disk; later calls raise."""
+        self.closed = True
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
