@@ -1,6 +1,6 @@
 """powdercompact: finite-element compaction of an array of elastic-perfectly-plastic spheres.
 
-Array conventions used throughout (see docs/theory.md):
+Array conventions used throughout (see docs/architecture.md):
   e element, q quadrature point, a/b local node, d/f displacement component,
   i/j/k/l tensor indices of 3x3 tensors ordered (r, z, theta) in axisymmetry and
   (x, y, out-of-plane) in plane strain.

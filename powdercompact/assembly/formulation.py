@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from powdercompact.assembly.gradient import reduce2, reduce4
 from powdercompact.elements import pressure_basis
 
 
@@ -21,20 +22,22 @@ from powdercompact.elements import pressure_basis
 class ElementResponse:
     """Element vectors and matrices plus the new material state and the point stresses."""
 
-    fe: np.ndarray  # (e, a, d)  internal force
-    ke: np.ndarray | None  # (e, a, d, b, f) tangent, None when not asked for
+    fe: np.ndarray  # (e, l) internal force, l = 2 a + d
+    ke: np.ndarray | None  # (e, l, m) tangent, None when not asked for
     state: dict
     P: np.ndarray  # (e, q, 3, 3) first Piola (Cauchy in small strain)
     pressure: np.ndarray  # (e, q) volumetric stress p_h (Cauchy pressure sign: tension > 0)
 
 
-def _forces(B, P, dV):
-    return np.einsum("eqadij,eqij,eq->ead", B, P, dV, optimize=True)
+def _forces(B, P, dV, section):
+    """f_el = sum_q B_eqlc P_eqc dV_eq over the section's components c of P."""
+    return np.einsum("eqlc,eqc,eq->el", B, reduce2(P, section), dV, optimize=True)
 
 
 def _stiffness(B, A, dV):
-    BA = np.einsum("eqadij,eqijkl->eqadkl", B, A, optimize=True)
-    return np.einsum("eqadkl,eqbfkl,eq->eadbf", BA, B, dV, optimize=True)
+    """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c)."""
+    BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
+    return np.einsum("eqld,eqmd->elm", BA, B, optimize=True)
 
 
 class DisplacementFormulation:
@@ -46,17 +49,18 @@ class DisplacementFormulation:
         self.geom = geom
 
     def response(self, B, H, mat_resp, material, kin, tangent=True):
-        theta, dth, d2th = kin.theta(H)
+        sec = self.geom.section
+        theta, dth, d2th = kin.theta(H, sec)
         dU, d2U = material.volumetric(theta, kin.finite)
         P = mat_resp.stress + dU[..., None, None] * dth
-        fe = _forces(B, P, self.geom.dV)
+        fe = _forces(B, P, self.geom.dV, sec)
         ke = None
         if tangent:
-            A = mat_resp.tangent + d2U[..., None, None, None, None] * np.einsum(
-                "eqij,eqkl->eqijkl", dth, dth
-            )
+            dthc = reduce2(dth, sec)
+            A = reduce4(mat_resp.tangent, sec) + d2U[..., None, None] * (
+                dthc[..., :, None] * dthc[..., None, :])
             if d2th is not None:
-                A = A + dU[..., None, None, None, None] * d2th
+                A = A + dU[..., None, None] * d2th
             ke = _stiffness(B, A, self.geom.dV)
         return ElementResponse(fe, ke, mat_resp.state, P, dU)
 
@@ -78,25 +82,26 @@ class MixedFormulation:
         return np.einsum("qk,ek->eq", self.psi, coef)
 
     def response(self, B, H, mat_resp, material, kin, tangent=True):
-        dV = self.geom.dV
-        theta, dth, d2th = kin.theta(H)
+        dV, sec = self.geom.dV, self.geom.section
+        theta, dth, d2th = kin.theta(H, sec)
         theta_h = self.project(theta)
         dU, d2U = material.volumetric(theta_h, kin.finite)
         p_h = self.project(dU)
         P = mat_resp.stress + p_h[..., None, None] * dth
-        fe = _forces(B, P, dV)
+        fe = _forces(B, P, dV, sec)
         ke = None
         if tangent:
-            A = mat_resp.tangent
+            A = reduce4(mat_resp.tangent, sec)
             if d2th is not None:
-                A = A + p_h[..., None, None, None, None] * d2th
+                A = A + p_h[..., None, None] * d2th
             ke = _stiffness(B, A, dV)
             # K_vol = G^T M^-1 Hm M^-1 G with G_k(bf) = int psi_k dtheta:B_bf dV and
             # Hm_kl = int psi_k psi_l U''(theta_h) dV: the condensed dilatation/pressure block.
-            G = np.einsum("qk,eqij,eqbfij,eq->ekbf", self.psi, dth, B, dV, optimize=True)
+            G = np.einsum("qk,eqc,eqlc,eq->ekl", self.psi, reduce2(dth, sec), B, dV,
+                          optimize=True)
             Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
-            C = self.Minv @ Hm @ self.Minv  # (e, k, l)
-            ke = ke + np.einsum("ekad,ekl,elbf->eadbf", G, C, G, optimize=True)
+            C = self.Minv @ Hm @ self.Minv  # (e, k, k)
+            ke = ke + np.einsum("ekl,ekj,ejm->elm", G, C, G, optimize=True)
         return ElementResponse(fe, ke, mat_resp.state, P, p_h)
 
 

@@ -1,8 +1,9 @@
-"""Displacement-gradient operator B with H_iJ = sum_{a,d} B[e,q,a,d,i,J] u[e,a,d].
+"""Displacement-gradient operator in the components of H that can be non-zero.
 
 Axisymmetric (r, z, theta): H_rr = du_r/dR, H_rz = du_r/dZ, H_zr = du_z/dR, H_zz = du_z/dZ and the
 hoop term H_tt = u_r / R; plane strain drops the hoop term. The entries come from the sympy
-derivation in powdercompact.elements.derive (``gradient_entries``).
+derivation in powdercompact.elements.derive (``gradient_entries``). Working on these 5 (or 4)
+components instead of all 9 keeps the element kernels about 3x cheaper.
 """
 
 from __future__ import annotations
@@ -12,18 +13,46 @@ import numpy as np
 from powdercompact.elements.generated import gradient_entries
 
 
+def components(section) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices (i, j) of the components of H that the section can make non-zero."""
+    pairs = sorted({(i, j) for _, i, j, _ in gradient_entries(section)})
+    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+
+
 def gradient_operator(geom) -> np.ndarray:
-    """B (e, q, a, d, 3, 3) for the geometry's section."""
+    """B (e, q, a*d, c): H_c = sum_l B[e, q, l, c] u_l, with l = 2 a + d and c a component."""
     n_e, n_q, n_a, _ = geom.dNdX.shape
-    B = np.zeros((n_e, n_q, n_a, 2, 3, 3))
+    ci, cj = components(geom.section)
+    col = {(i, j): c for c, (i, j) in enumerate(zip(ci, cj))}
+    B = np.zeros((n_e, n_q, n_a, 2, len(ci)))
     N = np.broadcast_to(geom.N[None], (n_e, n_q, n_a))
-    R = geom.R[..., None]  # (e, q, 1)
-    terms = {"N": N, "dNdR": geom.dNdX[..., 0], "dNdZ": geom.dNdX[..., 1], "N/R": N / R}
+    terms = {"N": N, "dNdR": geom.dNdX[..., 0], "dNdZ": geom.dNdX[..., 1],
+             "N/R": N / geom.R[..., None]}
     for d, i, j, kind in gradient_entries(geom.section):
-        B[:, :, :, d, i, j] = terms[kind]
-    return B
+        B[:, :, :, d, col[(i, j)]] = terms[kind]
+    return B.reshape(n_e, n_q, 2 * n_a, len(ci))
 
 
-def displacement_gradient(B: np.ndarray, ue: np.ndarray) -> np.ndarray:
-    """H (e, q, 3, 3) from element displacements ue (e, a, 2)."""
-    return np.einsum("eqadij,ead->eqij", B, ue, optimize=True)
+def to_full(Hc, section) -> np.ndarray:
+    """Scatter components (..., c) into full 3x3 tensors (..., 3, 3)."""
+    ci, cj = components(section)
+    H = np.zeros(Hc.shape[:-1] + (3, 3))
+    H[..., ci, cj] = Hc
+    return H
+
+
+def reduce2(T, section) -> np.ndarray:
+    """The section's components of a 2nd-order tensor (..., 3, 3) -> (..., c)."""
+    ci, cj = components(section)
+    return T[..., ci, cj]
+
+
+def reduce4(A, section) -> np.ndarray:
+    """The section's components of a 4th-order tensor (..., 3, 3, 3, 3) -> (..., c, c)."""
+    ci, cj = components(section)
+    return A[..., ci[:, None], cj[:, None], ci[None, :], cj[None, :]]
+
+
+def displacement_gradient(B, ue, section) -> np.ndarray:
+    """H (e, q, 3, 3) from element displacements ue (e, a*d)."""
+    return to_full(np.einsum("eqlc,el->eqc", B, ue, optimize=True), section)

@@ -39,8 +39,7 @@ class MechanicalSystem:
 
     def gradient(self, u: np.ndarray) -> np.ndarray:
         """H (e, q, 3, 3) for a global displacement vector u (n_dofs,)."""
-        ue = u[self.edofs].reshape(len(self.edofs), -1, 2)
-        return displacement_gradient(self.B, ue)
+        return displacement_gradient(self.B, u[self.edofs], self.geom.section)
 
     def evaluate(self, u, state, tangent=True):
         """Return (f_int (n_dofs,), K csr or None, ElementResponse) at u from ``state``."""
@@ -48,10 +47,6 @@ class MechanicalSystem:
         mat = self.kinematics.update(self.material, H, state)
         resp = self.formulation.response(self.B, H, mat, self.material, self.kinematics,
                                          tangent=tangent)
-        n_e = len(self.edofs)
-        f = self.pattern.vector(resp.fe.reshape(n_e, -1))
-        K = None
-        if tangent:
-            n_l = self.edofs.shape[1]
-            K = self.pattern.matrix(resp.ke.reshape(n_e, n_l, n_l))
+        f = self.pattern.vector(resp.fe)
+        K = self.pattern.matrix(resp.ke) if tangent else None
         return f, K, resp

@@ -53,28 +53,30 @@ def run_steps(attempt, commit, t_start, t_end, options=None, progress=None):
     span = t_end - t_start
     sign = 1.0 if span >= 0 else -1.0
     cuts_in_row = events_in_row = 0
+    shorten = 1.0  # < 1 while an event (a node reaching a wall) is being located
     while sign * (t_end - t) > 1e-12 * max(abs(span), 1.0):
-        dt = min(dt, opt.max, sign * (t_end - t))
-        result = attempt(t, sign * dt)
+        dt = min(dt, opt.max)
+        step = min(dt * shorten, sign * (t_end - t))
+        result = attempt(t, sign * step)
         retry = getattr(result, "retry_factor", None)
         if not result.converged and retry is not None and events_in_row < opt.max_events:
-            # An event (a node reaching a wall) lies inside the step: shorten it to land on it.
+            # Land on the event, then carry on with the step size that was working before it.
             events_in_row += 1
-            dt *= retry
+            shorten = step * retry / dt
             continue
-        events_in_row = 0
+        events_in_row, shorten = 0, 1.0
         if not result.converged:
             cuts_in_row += 1
             steplog.cutbacks += 1
-            log.info("cut back at t=%.6g, dt=%.3g: %s", t, dt, result.message)
-            dt *= opt.cutback
+            log.info("cut back at t=%.6g, dt=%.3g: %s", t, step, result.message)
+            dt = step * opt.cutback
             if cuts_in_row > opt.max_cutbacks or dt < opt.min:
                 raise SolverFailure(
                     f"no convergence at t = {t:.6g} after {cuts_in_row} cut-backs "
-                    f"(last step {dt / opt.cutback:.3g}): {result.message}; "
+                    f"(last step {step:.3g}): {result.message}; "
                     "the last converged increment is kept", last=steplog)
             continue
-        t += sign * dt
+        t += sign * step
         cuts_in_row = 0
         steplog.t.append(t)
         steplog.iterations.append(result.iterations)
@@ -83,6 +85,6 @@ def run_steps(attempt, commit, t_start, t_end, options=None, progress=None):
             progress(t)
         if commit(t, result):
             break
-        if result.iterations <= opt.easy_iterations:
+        if result.iterations <= opt.easy_iterations and step >= dt * (1 - 1e-12):
             dt *= opt.growth
     return steplog
