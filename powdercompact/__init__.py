@@ -7,3 +7,13 @@ Array conventions used throughout (see docs/architecture.md):
 """
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    """``powdercompact.run(scene)`` and ``powdercompact.resume(...)`` without importing the solver
+    at package import time."""
+    if name in ("run", "resume"):
+        from powdercompact import runner
+
+        return runner.run_scene if name == "run" else runner.resume
+    raise AttributeError(f"module 'powdercompact' has no attribute {name!r}")

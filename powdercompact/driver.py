@@ -67,9 +67,25 @@ class Driver:
         self.progress = progress
         self.pen_tol = model.penetration_tol
         self.cell = initial_cell(model)
+        self.engaged = tuple(model.walls)  # walls taking part in the current stage
+        self.predictor = None  # (f_int, K) of the last converged increment
         self.total_iterations = 0
         self.cutbacks = 0
         self.last = None
+
+    @property
+    def walls(self) -> dict:
+        """The walls of the current stage: a wall the stage does not drive is no wall at all
+        (uniaxial after a closed-die precompact has Sr = 0, not a fixed lateral wall)."""
+        return {k: w for k, w in self.model.walls.items() if k in self.engaged}
+
+    def engage(self, labels):
+        """Take part only with ``labels``; the others lose their contacts."""
+        self.engaged = tuple(k for k in self.model.walls if k in labels)
+        for k in self.model.walls:
+            if k not in self.engaged and len(self.cell.active[k]):
+                self.cell.active[k] = np.zeros(0, dtype=np.int64)
+                self.predictor = None
 
     # -- one increment -------------------------------------------------------------------------
     def solve_at(self, positions, cell=None):
@@ -78,9 +94,10 @@ class Driver:
         m = self.model
         for label, pos in positions.items():
             m.walls[label].position = pos
-        walls = list(m.walls.values())
+        walls = list(self.walls.values())
         return solve_with_contact(m.system, cell.u, cell.material, m.base, walls,
-                                  dict(cell.active), newton_options=self.newton)
+                                  dict(cell.active), newton_options=self.newton,
+                                  start=self.predictor if cell is self.cell else None)
 
     def locate_contact_event(self, res):
         """Reject a step in which a node went deeper than pen_tol into a wall before being held.
@@ -104,6 +121,7 @@ class Driver:
         c = self.cell
         c.u, c.material, c.active, c.positions = res.u, res.state, active, dict(positions)
         c.step += 1
+        self.predictor = (res.f_int, res.K)
         inc = Increment(self.model, c, self.measure(res.u, res.f_int, active), res.response,
                         res.f_int, res.iterations, res.residuals)
         self.total_iterations += res.iterations
@@ -115,8 +133,10 @@ class Driver:
     def measure(self, u, f_int, active):
         m = self.model
         x = m.mesh.nodes + u.reshape(-1, 2)
-        walls = {k: (w, active[k], w.normal_forces(f_int, active[k])) for k, w in m.walls.items()}
-        out = measures(m.R0, m.section, m.surface, x, walls.get("top"), walls.get("lateral"))
+        walls = {k: (w, active[k], w.normal_forces(f_int, active[k]))
+                 for k, w in self.walls.items()}
+        out = measures(m.R0, m.section, m.surface, x, walls.get("top"), walls.get("lateral"),
+                       m.equator)
         sy = getattr(m.material, "sigma_y", None) or 1.0
         for key in ("pz", "pr", "Sz", "Sr", "Sm", "S"):
             if key in out:
@@ -133,6 +153,7 @@ class Driver:
         if missing:
             raise ValueError(f"{path.describe()} drives walls {sorted(missing)} "
                              "that this model does not have")
+        self.engage(path.walls)
         start = self._strains()
         t_end = stop.t_end(path, start)
 

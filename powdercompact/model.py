@@ -14,9 +14,9 @@ from powdercompact.solver.newton import Constraints
 WALL_NORMALS = {"top": "z", "lateral": "r"}
 
 
-def symmetry_constraints(mesh) -> Constraints:
+def symmetry_constraints(mesh, axis="axis", symmetry="symmetry") -> Constraints:
     """u_r = 0 on the axis r = 0 and u_z = 0 on the symmetry plane z = 0 (paper, Fig. 3)."""
-    dofs = np.concatenate([2 * mesh.node_sets["axis"], 2 * mesh.node_sets["symmetry"] + 1])
+    dofs = np.concatenate([2 * mesh.node_sets[axis], 2 * mesh.node_sets[symmetry] + 1])
     dofs = np.unique(dofs)
     return Constraints(dofs, np.zeros(len(dofs)))
 
@@ -25,11 +25,13 @@ class UnitCellModel:
     """One sphere (or cylinder) quadrant between rigid frictionless walls at H and R.
 
     walls: the labels among ("top", "lateral") that this scene has; both start touching the
-    particle, H = R = R0 (pole and equator).
+    particle, H = R = R0 (pole and equator). axis, symmetry, surface name the mesh's node sets
+    (a Rectangle's are "left", "bottom" and, for a top wall, "top").
     """
 
     def __init__(self, mesh, material, *, R0=1.0, section="axisymmetric", strain="finite",
-                 pressure="P0", walls=("top", "lateral"), surface="surface"):
+                 pressure="P0", walls=("top", "lateral"), surface="surface", axis="axis",
+                 symmetry="symmetry", H0=None):
         unknown = set(walls) - set(WALL_NORMALS)
         if unknown:
             raise ValueError(f"unknown walls {sorted(unknown)}; allowed: top, lateral")
@@ -39,9 +41,12 @@ class UnitCellModel:
         self.material = material
         self.system = MechanicalSystem(mesh, material, section=section, strain=strain,
                                        pressure=pressure)
-        self.base = symmetry_constraints(mesh)
+        self.base = symmetry_constraints(mesh, axis, symmetry)
         self.surface = np.asarray(mesh.node_sets[surface])
-        self.walls = {label: FlatWall(label, self.surface, self.R0, WALL_NORMALS[label])
+        sym = mesh.node_sets[symmetry]
+        self.equator = int(sym[np.argmax(mesh.nodes[sym, 0])])  # mid-section radius R, z = 0
+        start = {"top": self.R0 if H0 is None else float(H0), "lateral": self.R0}
+        self.walls = {label: FlatWall(label, self.surface, start[label], WALL_NORMALS[label])
                       for label in walls}
 
     @property

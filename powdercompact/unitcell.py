@@ -23,23 +23,25 @@ def contact_extent(coord, gap, active_mask):
     if j + 2 >= len(coord):
         return float(coord[j])
     c1, c2 = coord[j + 1], coord[j + 2]
-    g1, g2 = np.maximum(gap[j + 1], 0.0) ** (2 / 3), np.maximum(gap[j + 2], 0.0) ** (2 / 3)
+    ex = float(__import__("os").environ.get("PC_EXP", 1.5))
+    g1, g2 = np.maximum(gap[j + 1], 0.0) ** (1 / ex), np.maximum(gap[j + 2], 0.0) ** (1 / ex)
     if g2 <= g1:
         return float(coord[j])
     edge = c1 - g1 * (c2 - c1) / (g2 - g1)
     return float(np.clip(edge, coord[j], c1))
 
 
-def measures(R0, section, surface, x, top=None, lateral=None):
+def measures(R0, section, surface, x, top=None, lateral=None, equator=None):
     """Unit-cell quantities (dict) for one state.
 
     surface: surface node ids ordered from the equator to the pole; x: current nodal positions
     (n, 2); top / lateral: (wall, active node ids, force per active node) or None when the scene
-    has no such wall.
+    has no such wall; equator: the node giving the mid-section radius when there is no lateral
+    wall (default: the first surface node).
     """
     xs = x[surface]
-    H = top[0].position if top else float(xs[-1, 1])
-    R = lateral[0].position if lateral else float(xs[0, 0])
+    H = top[0].position if top else float(xs[:, 1].max())
+    R = lateral[0].position if lateral else float(x[surface[0] if equator is None else equator, 0])
     out = {"H_R0": H / R0, "R_R0": R / R0, "Ez": np.log(H / R0), "Er": np.log(R / R0)}
     out["density"] = (2.0 / 3.0) * R0**3 / (R**2 * H)
     Lz = Lr = a = b = 0.0

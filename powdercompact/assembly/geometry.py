@@ -1,4 +1,4 @@
-"""Reference geometry at quadrature points: shape functions, gradients, radius and volume weights."""
+"""Reference geometry at quadrature points: shape functions, gradients, radius, volume weights."""
 
 from __future__ import annotations
 

@@ -23,7 +23,7 @@ def gradient_operator(geom) -> np.ndarray:
     """B (e, q, a*d, c): H_c = sum_l B[e, q, l, c] u_l, with l = 2 a + d and c a component."""
     n_e, n_q, n_a, _ = geom.dNdX.shape
     ci, cj = components(geom.section)
-    col = {(i, j): c for c, (i, j) in enumerate(zip(ci, cj))}
+    col = {(i, j): c for c, (i, j) in enumerate(zip(ci, cj, strict=True))}
     B = np.zeros((n_e, n_q, n_a, 2, len(ci)))
     N = np.broadcast_to(geom.N[None], (n_e, n_q, n_a))
     terms = {"N": N, "dNdR": geom.dNdX[..., 0], "dNdZ": geom.dNdX[..., 1],

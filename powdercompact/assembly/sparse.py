@@ -1,4 +1,4 @@
-"""Sparse assembly into a CSR pattern computed once (DESIGN: ~5x faster than a new COO each time)."""
+"""Sparse assembly into a CSR pattern computed once (DESIGN: ~5x faster than a new COO)."""
 
 from __future__ import annotations
 

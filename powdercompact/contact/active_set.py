@@ -48,7 +48,7 @@ def _update(walls, active, X, u, f_int, opt, penetration):
         inactive = np.setdiff1d(w.candidates, act)
         gaps = w.gap(x[inactive])
         enter = inactive[gaps < -opt.gap_tol]
-        for node, g in zip(enter, gaps[gaps < -opt.gap_tol]):
+        for node, g in zip(enter, gaps[gaps < -opt.gap_tol], strict=True):
             penetration[(w.label, int(node))] = max(-g, penetration.get((w.label, int(node)), 0))
         nxt = np.union1d(keep, enter)
         changed |= not np.array_equal(nxt, act)
@@ -57,7 +57,7 @@ def _update(walls, active, X, u, f_int, opt, penetration):
 
 
 def solve_with_contact(system, u0, state0, base, walls, active, newton_options=None,
-                       solver=None, options=None):
+                       solver=None, options=None, start=None):
     """Converge one increment with contact; returns (NewtonResult, active sets).
 
     ``result.penetration`` maps (wall, node) of each node that entered contact to how deep it
@@ -70,7 +70,7 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
     penetration = {}
     for _ in range(opt.max_changes):
         res = newton(system, u, state0, _constraints(base, walls, active, X),
-                     options=newton_options, solver=solver)
+                     options=newton_options, solver=solver, start=start)
         iterations.extend(res.residuals)
         res.penetration = penetration
         if not res.converged:
@@ -80,7 +80,7 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
         if not changed:
             res.residuals = iterations
             return res, active
-        u = res.u
+        u, start = res.u, (res.f_int, res.K)
     res.converged = False
     res.message = f"contact active set did not settle in {opt.max_changes} changes"
     return res, active

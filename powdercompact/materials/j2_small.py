@@ -23,11 +23,16 @@ class ReturnMap(NamedTuple):
     plastic: np.ndarray  # (...) bool mask of the points that yielded
 
 
+YIELD_TOL = 1e-10  # relative; the return leaves |q - sigma_y(alpha)| below this
+
+
 def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     """Box 7.3 over all points, the plastic ones picked by a mask.
 
     1. elastic_predictor: s_trial = 2G dev(eps_e_trial), q_trial = sqrt(3/2 s_trial : s_trial)
-    2. yield_check: phi_trial = q_trial - (sigma_y + H alpha); plastic where phi_trial > 0
+    2. yield_check: phi_trial = q_trial - (sigma_y + H alpha); plastic where phi_trial exceeds
+       YIELD_TOL sigma_y(alpha), so a converged point re-evaluated on its own yield surface is
+       not flagged plastic or elastic at random by round-off
     3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening),
        beta = 1 - 3G dgamma / q_trial, s = beta s_trial, alpha = alpha + dgamma
     4. consistent_tangent: eq. (7.120) without its volumetric term, N = s_trial / |s_trial|,
@@ -38,7 +43,7 @@ def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     q_trial = np.sqrt(1.5 * ddot(s_trial, s_trial))
     # 2. yield_check
     phi_trial = q_trial - (sigma_y + H * alpha)
-    plastic = phi_trial > 0.0
+    plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
     # 3. return_mapping
     dgamma = phi_trial[plastic] / (3.0 * G + H)
     beta = np.ones_like(q_trial)

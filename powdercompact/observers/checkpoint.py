@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
 
 from powdercompact.driver import CellState, Increment
 from powdercompact.errors import PowderCompactError
@@ -43,6 +44,7 @@ class Checkpoint:
     iterations: int
     scene: dict
     path: Path | None = None
+    tangent: np.ndarray | None = None  # CSR data of the predictor tangent (fixed pattern)
 
     @property
     def stages_done(self) -> int:
@@ -69,6 +71,9 @@ def save_checkpoint(path: str | os.PathLike, driver, scene_dict: dict) -> Path:
         "iterations": np.array(int(last.iterations)),
         "scene": np.array(json.dumps(scene_dict)),
     }
+    if driver.predictor is not None:
+        # The next increment's predictor: without it a restart would not repeat the run exactly.
+        arrays["tangent"] = np.asarray(driver.predictor[1].data)
     for group, values in zip(_GROUPS, (c.material, c.active, c.positions, last.measures),
                              strict=True):
         for key, value in values.items():
@@ -112,7 +117,8 @@ def load_checkpoint(path: str | os.PathLike) -> Checkpoint:
     )
     measures = {k: (v.item() if v.ndim == 0 else v) for k, v in groups["measures"].items()}
     return Checkpoint(cell, files["f_int"].astype(np.float64), measures,
-                      int(files.get("iterations", 0)), json.loads(str(files["scene"])), path)
+                      int(files.get("iterations", 0)), json.loads(str(files["scene"])), path,
+                      files.get("tangent"))
 
 
 def restore(driver, checkpoint: Checkpoint) -> None:
@@ -146,6 +152,10 @@ def restore(driver, checkpoint: Checkpoint) -> None:
     driver.cell = cell
     driver.last = Increment(model, cell, dict(ck.measures), None, ck.f_int.copy(),
                             ck.iterations, [])
+    pattern = model.system.pattern
+    if ck.tangent is not None and ck.tangent.shape == pattern.indices.shape:
+        K = sp.csr_matrix((ck.tangent, pattern.indices, pattern.indptr), shape=pattern.shape)
+        driver.predictor = (ck.f_int.copy(), K)
 
 
 class CheckpointWriter:

@@ -33,6 +33,7 @@ class NewtonResult:
     state: dict | None = None
     response: object = None
     f_int: np.ndarray | None = None
+    K: object = None  # tangent at the converged point: the next increment's predictor
     residuals: list = field(default_factory=list)
     message: str = ""
 
@@ -58,8 +59,12 @@ def _free_mask(n, dofs):
     return mask
 
 
-def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=None):
-    """Solve f_int(u) = f_ext on the free dofs with u[dofs] = values, starting from u0."""
+def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=None, start=None):
+    """Solve f_int(u) = f_ext on the free dofs with u[dofs] = values, starting from u0.
+
+    start = (f, K) at u0, when known (the previous increment's converged force and tangent):
+    the predictor then extrapolates along the last consistent tangent and costs no evaluation.
+    """
     opt = options or NewtonOptions()
     solver = solver or SuperLU()
     n = system.n_dofs
@@ -68,7 +73,7 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
     u = u0.copy()
     du_p = np.zeros(n)
     du_p[constraints.dofs] = constraints.values - u0[constraints.dofs]
-    f, K, resp = system.evaluate(u, state0)
+    f, K = start if start is not None else system.evaluate(u, state0)[:2]
     # Predictor: carry the prescribed increment through the tangent of the converged state.
     rhs = -(f - f_ext)[free] - (K @ du_p)[free]
     res = NewtonResult(False, u)
@@ -91,7 +96,7 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
         log.debug("newton it %d: |r|/f_ref = %.3e", it, r_norm / f_ref)
         small_du = np.linalg.norm(du) <= np.sqrt(opt.tol) * max(np.linalg.norm(u), opt.length_floor)
         if r_norm <= opt.tol * f_ref and (small_du or r_norm <= 1e-3 * opt.tol * f_ref):
-            res.converged, res.u, res.response, res.f_int = True, u, resp, f
+            res.converged, res.u, res.response, res.f_int, res.K = True, u, resp, f, K
             res.state = resp.state
             return res
         if res.residuals[-1] > opt.divergence or it == opt.max_iterations:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from powdercompact.errors import SolverFailure
 from powdercompact.solver.linear import SuperLU
 
 
@@ -16,7 +17,7 @@ def wall_stiffness(driver):
     """S[w', w] = d(load on w') / d(position of w) at the committed state (elastic unloading)."""
     m, c = driver.model, driver.cell
     _, K, _ = m.system.evaluate(c.u, c.material)
-    labels = [k for k in m.walls if len(c.active[k])]
+    labels = [k for k in driver.walls if len(c.active[k])]
     held = [m.walls[k].dofs(c.active[k]) for k in labels]
     p = np.unique(np.concatenate([m.base.dofs, *held]))
     free = np.setdiff1d(np.arange(m.system.n_dofs), p)
@@ -33,8 +34,9 @@ def wall_stiffness(driver):
 
 
 def wall_loads(driver):
-    m, c, inc = driver.model, driver.cell, driver.last
-    return {k: float(w.normal_forces(inc.f_int, c.active[k]).sum()) for k, w in m.walls.items()}
+    c, inc = driver.cell, driver.last
+    return {k: float(w.normal_forces(inc.f_int, c.active[k]).sum())
+            for k, w in driver.walls.items()}
 
 
 def unload(driver, tol=1e-6, max_corrections=20, substeps=4):
@@ -49,23 +51,37 @@ def unload(driver, tol=1e-6, max_corrections=20, substeps=4):
         target = pos - np.linalg.solve(S, [loads[w] for w in labels])
         n_sub = substeps if k == 0 else 1
         for s in range(1, n_sub + 1):
-            positions = dict(driver.cell.positions)
-            positions.update(zip(labels, pos + s / n_sub * (target - pos)))
-            res, active = driver.solve_at(positions)
-            if not res.converged:
-                from powdercompact.errors import SolverFailure
-
-                raise SolverFailure(f"unloading failed: {res.message}")
-            driver.commit(positions, res, active)
+            _move(driver, labels, pos + s / n_sub * (target - pos))
     _touch_open_walls(driver)
     driver.cell.stage += 1
     return wall_loads(driver), peak
+
+
+def _move(driver, labels, target, max_cutbacks=6):
+    """Commit the walls at ``target``, halving the move (and counting cut-backs) if needed."""
+    start = np.array([driver.cell.positions[w] for w in labels])
+    fraction = 1.0
+    while True:
+        positions = dict(driver.cell.positions)
+        positions.update(zip(labels, start + fraction * (target - start), strict=True))
+        res, active = driver.solve_at(positions)
+        if res.converged:
+            driver.commit(positions, res, active)
+            if fraction == 1.0:
+                return
+            start, fraction = np.array([positions[w] for w in labels]), 1.0
+            continue
+        driver.cutbacks += 1
+        fraction *= 0.5
+        if fraction < 0.5**max_cutbacks:
+            raise SolverFailure(f"unloading failed at walls {positions}: {res.message}; "
+                                "the last converged increment is kept")
 
 
 def _touch_open_walls(driver):
     """A wall left with no node in contact is moved back onto the particle (zero gap, no load)."""
     m, c = driver.model, driver.cell
     x = m.mesh.nodes + c.u.reshape(-1, 2)
-    for k, w in m.walls.items():
+    for k, w in driver.walls.items():
         if len(c.active[k]) == 0:
             w.position = c.positions[k] = float(x[w.candidates, w.component].max())
