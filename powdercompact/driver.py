@@ -95,8 +95,9 @@ class Driver:
         for label, pos in positions.items():
             m.walls[label].position = pos
         walls = list(self.walls.values())
+        active = {k: cell.active[k] for k in self.walls}
         return solve_with_contact(m.system, cell.u, cell.material, m.base, walls,
-                                  dict(cell.active), newton_options=self.newton,
+                                  active, newton_options=self.newton,
                                   start=self.predictor if cell is self.cell else None)
 
     def locate_contact_event(self, res):
@@ -119,7 +120,9 @@ class Driver:
 
     def commit(self, positions, res, active):
         c = self.cell
-        c.u, c.material, c.active, c.positions = res.u, res.state, active, dict(positions)
+        active = {k: active.get(k, np.zeros(0, dtype=np.int64)) for k in self.model.walls}
+        c.u, c.material, c.active = res.u, res.state, active
+        c.positions = {**c.positions, **positions}
         c.step += 1
         self.predictor = (res.f_int, res.K)
         inc = Increment(self.model, c, self.measure(res.u, res.f_int, active), res.response,

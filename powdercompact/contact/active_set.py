@@ -68,11 +68,18 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
     u = u0
     iterations = []
     penetration = {}
+    retried, active0 = False, active
     for _ in range(opt.max_changes):
         res = newton(system, u, state0, _constraints(base, walls, active, X),
                      options=newton_options, solver=solver, start=start)
         iterations.extend(res.residuals)
         res.penetration = penetration
+        if not res.converged and not retried and any(len(a) for a in active0.values()):
+            # A wall that retreated would have to pull its nodes: start again with every
+            # contact open and let the penetration test close the ones that are needed.
+            retried, u, start = True, u0, None
+            active = {k: v[:0] for k, v in active.items()}
+            continue
         if not res.converged:
             res.residuals = iterations
             return res, active

@@ -2,8 +2,9 @@
 
 Convergence (docs/theory.md, "Solver criteria"): the free-dof residual satisfies
 ||r_f|| <= tol * f_ref, with f_ref = max(||f_int||, ||f_ext||, force_floor) over all dofs (the
-reactions set the scale when the load is imposed by displacement), and the last correction
-satisfies ||du|| <= sqrt(tol) * max(||u||, length_floor).
+reactions set the scale when the load is imposed by displacement), and either the last
+correction satisfies ||du|| <= sqrt(tol) * max(||u||, length_floor) or the residual is already
+a thousand times below its tolerance.
 """
 
 from __future__ import annotations
