@@ -1,0 +1,274 @@
+"""Reproduce Ogbonna and Fleck (1995): every run, figure and number, in one call.
+
+``run_paper(out)`` (the ``powdercompact paper`` command) builds the runs the paper's figures
+need, runs them with :func:`powdercompact.studies.runs.run_many` (local processes, or a Dask
+cluster with ``scheduler``), and writes into ``out``:
+
+- ``runs/<name>/``: each run's history.csv, run.json and checkpoints (reused by a later call
+  unless ``fresh``);
+- ``figures/figNN.png`` and ``figNN.csv`` (the plotted data) for Figs. 4a, 4b, 6a (sphere,
+  cylinder), 6b, 7, 8a, 8b, 10a, 10b, 11a, 11b, 12, 14, 15a, 15b, 16a, 16b with the comparator
+  models the paper draws beside them (:mod:`.figures`), and ``fig5/`` through :mod:`.fig5`;
+- ``report.md``: the paper's stated numbers against ours (:mod:`.report`).
+
+The runs, with quick mode's in brackets: uniaxial sphere to Ez = -0.5 (-0.2); plane-strain
+cylinder, uniaxial to Ez = -0.3; proportional paths psi/pi in PSIS (QUICK_PSIS) to density
+0.95 (0.8), where psi = 1.25 pi is the isostatic and 1.5 pi the closed-die run; precompacts
+(isostatic and closed die at 0.7, 0.8, 0.9; quick: isostatic at 0.8) probed along every
+direction of ``probing.DIRECTIONS`` (quick: three). A figure whose runs failed, or are not made
+in quick mode, is drawn with what there is; its title and the report say what is missing.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+
+from powdercompact.studies import figures as F
+from powdercompact.studies.report import validation_rows, write_report
+
+log = logging.getLogger("powdercompact.studies.paper")
+
+# Mesh level of a full reproduction: level 3 is the "full" mesh for now (1-5 min a path on two
+# cores); the lead may raise it once the convergence study says which level the numbers need.
+FULL_LEVEL = 3
+QUICK_LEVEL = 1
+
+MATERIAL = {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0}  # sigma_y/E = 1e-3 (sec. 3)
+PSIS = (1.0, 1.1, 1.25, 1.35, 1.5)
+QUICK_PSIS = (1.1, 1.25, 1.5)
+ISOSTATIC_PSI, CLOSED_DIE_PSI = 1.25, 1.5
+PRECOMPACTS = tuple((k, d) for k in ("isostatic", "closed_die") for d in (0.7, 0.8, 0.9))
+QUICK_PRECOMPACTS = (("isostatic", 0.8),)
+QUICK_DIRECTIONS = 3
+PROBE_STRAIN = 6e-3  # past the plateau (6e-4 to 2e-3, sec. 4.4) and the 0.002 offset
+YIELD_METHOD, YIELD_OFFSET = "offset", 2e-3  # yield at 0.002 plastic strain (sec. 4.4)
+WITH_FIG5 = True
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What one reproduction runs (see the module docstring for the two sets)."""
+
+    quick: bool
+    level: int
+    uniaxial_Ez: float
+    cylinder_Ez: float
+    density: float
+    psis: tuple[float, ...]
+    precompacts: tuple[tuple[str, float], ...]
+    n_directions: int | None  # None: all of probing.DIRECTIONS
+    isodensities: tuple[float, ...]
+
+
+def plan(quick: bool) -> Plan:
+    if quick:
+        return Plan(True, QUICK_LEVEL, -0.2, -0.3, 0.8, QUICK_PSIS, QUICK_PRECOMPACTS,
+                    QUICK_DIRECTIONS, (0.7, 0.8))
+    return Plan(False, FULL_LEVEL, -0.5, -0.3, 0.95, PSIS, PRECOMPACTS, None, (0.7, 0.8, 0.95))
+
+
+def base_scene(level: int, kind: str = "sphere") -> dict:
+    """The model tables every run shares: geometry, mesh level, the paper's material."""
+    return {"geometry": {"kind": kind}, "mesh": {"level": level}, "material": dict(MATERIAL)}
+
+
+def _import(module: str):
+    try:
+        return importlib.import_module(f"powdercompact.studies.{module}")
+    except ImportError as exc:
+        log.warning("powdercompact.studies.%s is not available (%s): its figures will be "
+                    "missing", module, exc)
+        return None
+
+
+def api() -> SimpleNamespace:
+    """The study modules this one drives (None for one that is not there)."""
+    return SimpleNamespace(runs=_import("runs"), probing=_import("probing"),
+                           isodensity=_import("isodensity"))
+
+
+# -- the runs -----------------------------------------------------------------------------------
+
+@dataclass
+class Groups:
+    """Which run names play which part: the figures and the report read runs through this."""
+
+    uniaxial: str = "uniaxial"
+    cylinder: str = "cylinder"
+    paths: dict[float, str] = field(default_factory=dict)  # psi/pi -> name
+    probes: dict[tuple[str, float], list[str]] = field(default_factory=dict)
+
+
+def _psi_of(scene: dict) -> float | None:
+    stage = scene["load"]["stage"][0]
+    return stage.get("psi_pi", {"isostatic": 1.25, "closed_die": 1.5}.get(stage["kind"]))
+
+
+def _path_specs(A, base: dict, p: Plan):
+    iso = A.isodensity
+    if iso is not None and hasattr(iso, "path_specs"):
+        return list(iso.path_specs(base, list(p.psis), p.density))
+    return [A.runs.RunSpec(f"psi_{psi:g}", {**base, "load": {"stage": [
+        {"kind": "proportional", "psi_pi": psi, "to_density": p.density}]}}) for psi in p.psis]
+
+
+def _directions(A, p: Plan) -> list:
+    directions = list(A.probing.DIRECTIONS)
+    if p.n_directions is None or p.n_directions >= len(directions):
+        return directions
+    n = p.n_directions
+    picks = sorted({round(i * (len(directions) - 1) / (n - 1)) for i in range(n)})
+    return [directions[i] for i in picks]
+
+
+def build_specs(A, p: Plan) -> tuple[list, Groups]:
+    """The RunSpecs of plan ``p`` and the Groups that name their parts."""
+    RunSpec, base, g = A.runs.RunSpec, base_scene(p.level), Groups()
+    specs = [RunSpec(g.uniaxial, {**base, "load": {"stage": [
+                {"kind": "uniaxial", "to_Ez": p.uniaxial_Ez}]}}),
+             RunSpec(g.cylinder, {**base_scene(p.level, "cylinder"), "load": {"stage": [
+                {"kind": "uniaxial", "to_Ez": p.cylinder_Ez}]}})]
+    for spec in _path_specs(A, base, p):
+        g.paths[round(_psi_of(spec.scene), 6)] = spec.name
+        specs.append(spec)
+    if A.probing is not None:
+        directions = _directions(A, p)
+        for kind, d in p.precompacts:
+            pre = A.probing.precompact_spec(base, kind, d)
+            probes = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN))
+            g.probes[(kind, d)] = [pre.name] + [s.name for s in probes]
+            specs += [pre, *probes]
+    return specs, g
+
+
+# -- from runs to figures ------------------------------------------------------------------------
+
+def _ok(histories, name):
+    h = histories.get(name)
+    return h if h is not None and h.status == "completed" and len(h) else None
+
+
+def _surfaces(A, histories, g: Groups) -> dict:
+    out = {}
+    for (kind, d), names in g.probes.items():
+        runs = {n: histories[n] for n in names if n in histories}
+        try:
+            raw = A.probing.yield_surface(runs, kind, d, method=YIELD_METHOD,
+                                          offset=YIELD_OFFSET)
+        except Exception as exc:  # a surface that cannot be built is reported missing
+            log.warning("yield surface %s %g: %s", kind, d, exc)
+            continue
+        s = F.as_surface(raw, kind, d)
+        if s is not None and len(s.Sr):
+            out[(kind, d)] = s
+    return out
+
+
+def _isodensity(A, histories, g: Groups, p: Plan) -> dict:
+    if A.isodensity is None or not hasattr(A.isodensity, "isodensity"):
+        return {}
+    runs = {n: histories[n] for n in g.paths.values() if _ok(histories, n) is not None}
+    try:
+        return dict(A.isodensity.isodensity(runs, list(p.isodensities)))
+    except Exception as exc:
+        log.warning("isodensity curves: %s", exc)
+        return {}
+
+
+def _models() -> dict:
+    from powdercompact.models import MODELS
+
+    names = MODELS.names()
+    return {n: MODELS.get(n)() for n in ("laptev", "helle", "fleck", "gurson") if n in names}
+
+
+def make_figures(directory: Path, roles: dict, paths: dict, surfaces: dict, iso: dict,
+                 p: Plan) -> list[F.FigureResult]:
+    """Every figure but Fig. 5 from the role histories, paths {psi: History}, surfaces and
+    isodensity curves."""
+    m, d = _models(), Path(directory)
+    yield_models = {k: m[k] for k in ("fleck", "gurson") if k in m}
+    uni, cyl, iso_h, cd = (roles.get(k) for k in ("uniaxial", "cylinder", "isostatic",
+                                                   "closed_die"))
+    dens = tuple(sorted({dd for _, dd in PRECOMPACTS}))
+    return [
+        F.fig4a(uni, d / "fig4a.png"),
+        F.fig4b(uni, d / "fig4b.png", m.get("laptev")),
+        F.fig6a_sphere(uni, d / "fig6a_sphere.png"),
+        F.fig6a_cylinder(cyl, d / "fig6a_cylinder.png", uni),
+        F.fig6b(uni, cyl, d / "fig6b.png"),
+        F.fig7(iso_h, cd, d / "fig7.png", m.get("helle")),
+        F.fig8a(iso_h, cd, d / "fig8a.png"),
+        F.fig8b(iso_h, cd, d / "fig8b.png", m.get("helle")),
+        F.fig10a(paths, d / "fig10a.png", PSIS),
+        F.fig10b(paths, d / "fig10b.png", PSIS),
+        F.fig11a(paths, d / "fig11a.png", PSIS),
+        F.fig11b(paths, d / "fig11b.png", PSIS),
+        F.fig12(iso, d / "fig12.png", (0.7, 0.8, 0.95)),
+        F.fig14(surfaces, d / "fig14.png", yield_models),
+        F.fig15(surfaces, d / "fig15a.png", yield_models, "rz", dens),
+        F.fig15(surfaces, d / "fig15b.png", yield_models, "ms", dens),
+        F.fig16(surfaces, d / "fig16a.png", yield_models, "isostatic", dens),
+        F.fig16(surfaces, d / "fig16b.png", yield_models, "closed_die", dens),
+    ]
+
+
+def _fig5(out: Path, p: Plan) -> list[F.FigureResult]:
+    from powdercompact.studies.fig5 import fig5
+
+    captions = ("Shape of the particle's section at several Ez, uniaxial compression.",
+                "Effective plastic strain, uniaxial compression, Ez = -0.025.",
+                "Effective plastic strain, isostatic straining, Ez = -0.025.")
+    names = ("fig5a", "fig5b", "fig5c")
+    try:
+        pngs = fig5(out / "fig5", level=p.level, quick=p.quick)
+    except Exception as exc:  # the other figures stand without it
+        log.warning("Fig. 5 failed: %s", exc)
+        return [F.FigureResult(n, out / "fig5" / f"{n}.png", None, c, [f"Fig. 5 run: {exc}"])
+                for n, c in zip(names, captions, strict=True)]
+    return [F.FigureResult(n, Path(png), None, c)
+            for n, png, c in zip(names, pngs, captions, strict=True)]
+
+
+def _run_table(histories) -> list[dict]:
+    return [{"name": n, "status": h.status or "?", "increments": len(h),
+             "wall_time_s": float(h.info.get("wall_time_s", 0.0)),
+             "reused": bool(h.info.get("reused")), "message": h.info.get("message", "")}
+            for n, h in histories.items()]
+
+
+def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> Path:
+    """Run everything, write the figures and the report into ``out``; returns report.md."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    A, p = api(), plan(quick)
+    specs, g = build_specs(A, p)
+    log.info("paper (%s, mesh level %d): %d runs", "quick" if quick else "full", p.level,
+             len(specs))
+    histories = A.runs.run_many(specs, out, scheduler=scheduler, reuse=not fresh,
+                                progress=True)
+    paths = {psi: _ok(histories, n) for psi, n in g.paths.items()}
+    roles = {"uniaxial": _ok(histories, g.uniaxial), "cylinder": _ok(histories, g.cylinder),
+             "isostatic": paths.get(ISOSTATIC_PSI), "closed_die": paths.get(CLOSED_DIE_PSI)}
+    surfaces = _surfaces(A, histories, g) if A.probing is not None else {}
+    iso = _isodensity(A, histories, g, p)
+    log.info("paper: drawing figures")
+    figs = make_figures(out / "figures", roles, paths, surfaces, iso, p)
+    if WITH_FIG5:
+        log.info("paper: Fig. 5")
+        figs += _fig5(out, p)
+    rows = validation_rows(roles, surfaces)
+    info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
+            "python": platform.python_version(), "runs": _run_table(histories),
+            "wall_time_s": time.perf_counter() - t0,
+            "modules_missing": [k for k, v in vars(A).items() if v is None]}
+    report = write_report(out / "report.md", rows, figs, info)
+    log.info("paper: report %s (%.0f s)", report, info["wall_time_s"])
+    return report
