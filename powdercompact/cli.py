@@ -53,6 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
     render = sub.add_parser("render", help="draw PNG pictures of a finished run")
     render.add_argument("run_dir", type=Path, metavar="DIR")
 
+    fig5 = sub.add_parser("fig5", help="the pictures of the paper's Fig. 5 (shapes, plastic "
+                          "strain at Ez = -0.025)")
+    fig5.add_argument("--out", type=Path, required=True, metavar="DIR")
+    fig5.add_argument("--quick", action="store_true", help="coarse mesh, fewer strains")
+
     paper = sub.add_parser("paper", help="reproduce the paper's figures and numbers")
     paper.add_argument("--out", type=Path, required=True, metavar="DIR")
     paper.add_argument("--quick", action="store_true", help="coarse meshes, few probes")
@@ -130,6 +135,16 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fig5(args: argparse.Namespace) -> int:
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"--out {args.out} exists and is not a directory")
+    from powdercompact.studies.fig5 import fig5
+
+    for png in fig5(args.out, quick=args.quick):
+        print(png)
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out} exists and is not a directory")
@@ -140,7 +155,7 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"run": cmd_run, "check": cmd_check, "models": cmd_models, "render": cmd_render,
-            "paper": cmd_paper}
+            "fig5": cmd_fig5, "paper": cmd_paper}
 
 
 def summary(scene: Scene) -> list[str]:

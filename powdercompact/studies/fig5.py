@@ -57,7 +57,7 @@ def _label(frame) -> str:
     return f"Ez = {-frame.time:.3g}"
 
 
-def fig5(out_dir: str | os.PathLike, level: int = 2, quick: bool = False) -> list[Path]:
+def fig5(out_dir: str | os.PathLike, level: int = 3, quick: bool = False) -> list[Path]:
     """Run both compactions, write their frames under ``out_dir`` and the three PNGs; return
     the paths [fig5a.png, fig5b.png, fig5c.png]."""
     out = Path(out_dir)

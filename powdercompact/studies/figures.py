@@ -63,7 +63,7 @@ class FigureResult:
 
     name: str
     png: Path
-    csv: Path
+    csv: Path | None  # None: a picture with no plotted data (Fig. 5)
     caption: str
     missing: list[str] = field(default_factory=list)
 
@@ -134,38 +134,43 @@ def _first_attr(obj, names):
     return None
 
 
-def as_surface(obj, kind: str, density: float) -> SurfaceData | None:
-    """A :class:`SurfaceData` from whatever ``studies.probing.yield_surface`` returned.
+def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceData | None:
+    """A :class:`SurfaceData` from a :class:`powdercompact.studies.probing.YieldSurface`
+    (attributes ``Sr``, ``Sz``, ``normals``, ``loading_point``) or a look-alike.
 
-    Looks for the points in (Sr_sy, Sz_sy) under ``points_rz`` / ``rz`` / ``points``, or as
-    ``Sr_sy`` and ``Sz_sy``; normals under ``normals``; the loading point under
-    ``loading_point`` / ``loading``; yield strains under ``yield_strains`` /
-    ``plateau_strains``. The object's convention is taken from ``compression_negative`` if it
-    has one; otherwise from the sign of the mean stress (compressive states have Sm > 0 in the
-    history convention), and compression-positive points are negated.
+    The points may also come as ``Sr_sy``/``Sz_sy`` or an (n, 2) ``points_rz``. The object's
+    convention is taken from a ``compression_negative`` attribute if it has one, else from the
+    sign of the mean stress (compressive states have 2 Sr + Sz > 0 in the history convention,
+    which YieldSurface uses); compression-positive points are negated. Directions without a
+    yield point (NaN) are left out.
     """
     if obj is None or isinstance(obj, SurfaceData):
         return obj
-    rz = _first_attr(obj, ("points_rz", "rz", "points"))
-    if rz is not None:
+    sr, sz = _first_attr(obj, ("Sr", "Sr_sy")), _first_attr(obj, ("Sz", "Sz_sy"))
+    if sr is None or sz is None:
+        rz = _first_attr(obj, ("points_rz", "rz"))
+        if rz is None:
+            return None
         rz = np.asarray(rz, dtype=float).reshape(-1, 2)
         sr, sz = rz[:, 0], rz[:, 1]
-    else:
-        sr, sz = (_first_attr(obj, (n,)) for n in ("Sr_sy", "Sz_sy"))
-        if sr is None or sz is None:
-            return None
-        sr, sz = np.asarray(sr, float), np.asarray(sz, float)
+    sr, sz = np.asarray(sr, float).ravel(), np.asarray(sz, float).ravel()
+    keep = np.isfinite(sr) & np.isfinite(sz)
     flag = _first_attr(obj, ("compression_negative",))
     flip = (not flag) if flag is not None else bool(np.nanmean(2 * sr + sz) > 0)
     sign = -1.0 if flip else 1.0
     normals = _first_attr(obj, ("normals",))
+    if normals is not None:
+        normals = np.asarray(normals, float).reshape(-1, 2)
+        normals = normals[keep] if len(normals) == len(keep) else None
     loading = _first_attr(obj, ("loading_point", "loading"))
-    strains = _first_attr(obj, ("yield_strains", "plateau_strains"))
-    return SurfaceData(
-        kind, float(density), sign * sr, sign * sz,
-        None if normals is None else np.asarray(normals, float).reshape(-1, 2),
-        None if loading is None else sign * np.asarray(loading, float).reshape(2),
-        None if strains is None else np.asarray(strains, float))
+    strains = yield_strains if yield_strains is not None else _first_attr(
+        obj, ("yield_strains", "plateau_strains"))
+    if strains is not None:
+        strains = np.asarray(strains, float).ravel()
+        strains = strains[keep] if len(strains) == len(keep) else strains
+    return SurfaceData(kind, float(density), sign * sr[keep], sign * sz[keep], normals,
+                       None if loading is None else sign * np.asarray(loading, float).reshape(2),
+                       strains)
 
 
 # -- drawing -------------------------------------------------------------------------------------
@@ -220,7 +225,10 @@ def draw(png, name: str, title: str, xlabel: str, ylabel: str, curves: Sequence[
     if note:
         handles.append(ax.plot([], [], " ")[0])
         labels.append(note)
-    if handles:
+    if len(handles) > 5:  # many lines: beside the axes, off the data
+        fig.set_size_inches(9.6, 4.8)
+        ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1))
+    elif handles:
         ax.legend(handles, labels, fontsize=7, loc="best")
     if not curves:
         ax.text(0.5, 0.5, "no data", transform=ax.transAxes, ha="center", va="center")

@@ -103,6 +103,7 @@ class Groups:
     cylinder: str = "cylinder"
     paths: dict[float, str] = field(default_factory=dict)  # psi/pi -> name
     probes: dict[tuple[str, float], list[str]] = field(default_factory=dict)
+    directions: dict[tuple[str, float], list] = field(default_factory=dict)
 
 
 def _psi_of(scene: dict) -> float | None:
@@ -140,10 +141,10 @@ def build_specs(A, p: Plan) -> tuple[list, Groups]:
     if A.probing is not None:
         directions = _directions(A, p)
         for kind, d in p.precompacts:
-            pre = A.probing.precompact_spec(base, kind, d)
-            probes = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN))
-            g.probes[(kind, d)] = [pre.name] + [s.name for s in probes]
-            specs += [pre, *probes]
+            runs = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN))
+            g.probes[(kind, d)] = [s.name for s in runs]  # the precompact, then its probes
+            g.directions[(kind, d)] = directions
+            specs += runs
     return specs, g
 
 
@@ -158,16 +159,30 @@ def _surfaces(A, histories, g: Groups) -> dict:
     out = {}
     for (kind, d), names in g.probes.items():
         runs = {n: histories[n] for n in names if n in histories}
+        directions = g.directions.get((kind, d))
         try:
             raw = A.probing.yield_surface(runs, kind, d, method=YIELD_METHOD,
-                                          offset=YIELD_OFFSET)
+                                          offset=YIELD_OFFSET, directions=directions)
         except Exception as exc:  # a surface that cannot be built is reported missing
             log.warning("yield surface %s %g: %s", kind, d, exc)
             continue
-        s = F.as_surface(raw, kind, d)
+        s = F.as_surface(raw, kind, d, _plateau_strains(A, runs, kind, d, directions))
         if s is not None and len(s.Sr):
             out[(kind, d)] = s
     return out
+
+
+def _plateau_strains(A, runs, kind, d, directions):
+    """Path strain at the start of each probe's plateau (sec. 4.4: 6e-4 to 2e-3), NaN where
+    the plateau definition finds none; None if the surface cannot be built that way."""
+    try:
+        plateau = A.probing.yield_surface(runs, kind, d, method="plateau",
+                                          directions=directions)
+    except Exception as exc:
+        log.info("plateau strains %s %g: %s", kind, d, exc)
+        return None
+    points = getattr(plateau, "points", None) or []
+    return [float("nan") if pt is None else float(pt.strain) for pt in points] or None
 
 
 def _isodensity(A, histories, g: Groups, p: Plan) -> dict:

@@ -77,10 +77,12 @@ def _compaction_stage(kind, density: float) -> dict:
 def precompact_spec(base: dict, kind, density: float, name=None) -> RunSpec:
     """Compact along ``kind`` ("isostatic", "closed_die", another stage kind, or psi/pi as a
     number) to ``density``, unload to zero stress; checkpoints after each stage."""
+    name = name or precompact_name(kind, density)
     scene = _base(base)
+    scene["scene"] = {**scene.get("scene", {}), "name": name}
     scene["load"] = {"stage": [_compaction_stage(kind, density), {"kind": "unload"}]}
     scene.setdefault("output", {})["checkpoint"] = True
-    return RunSpec(name or precompact_name(kind, density), scene)
+    return RunSpec(name, scene)
 
 
 def probe_stage(direction, strain: float) -> dict:
@@ -113,8 +115,7 @@ def probe_specs(base: dict, kind, density: float, directions=DIRECTIONS, strain=
     specs = [pre]
     for d in directions:
         scene = _base(base)
-        scene.pop("scene", None)
-        scene["scene"] = {"name": probe_name(pre.name, d)}
+        scene["scene"] = {**scene.get("scene", {}), "name": probe_name(pre.name, d)}
         scene["load"] = {"stage": [probe_stage(d, strain)]}
         st = scene.setdefault("stepping", {})
         st.update({"initial_increment": strain / 100, "max_increment": strain / 40})

@@ -225,9 +225,10 @@ class _Serial:
 
 class _Processes:
     def __init__(self, max_workers):
-        # forkserver (spawn where there is none): no fork of a process that runs threads
-        method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
-            else "spawn"
+        # The platform's default start method (fork on Linux before Python 3.14, where a
+        # script needs no ``if __name__ == "__main__":`` guard; spawn/forkserver elsewhere,
+        # where it does). POWDERCOMPACT_MP_START (fork, forkserver, spawn) overrides it.
+        method = os.environ.get("POWDERCOMPACT_MP_START") or None
         self.pool = cf.ProcessPoolExecutor(max_workers=max_workers,
                                            mp_context=multiprocessing.get_context(method))
 

@@ -14,9 +14,14 @@ Both definitions work on one curve, stress against strain along the path:
   uniaxial re-loading it includes the free strain component);
 - the path stress ``sigma`` is, by default, the size of the macroscopic stress,
   sqrt(Sr^2 + Sz^2) / sigma_y (``stress="norm"``), or any history column (``stress="Sm_sy"``);
-- the elastic reloading line ``sigma = k (e - e0)`` is fitted (least squares) to the first
-  ``fit`` increments, fewer if the rate of an early increment already differs from the first
-  increment's by more than ``linearity`` (10 %): the line does not reach into the knee.
+- the elastic reloading line ``sigma = k (e - e0)`` is a least-squares line through the
+  stiffest linear run of increments before the first plateau: the increments whose rate
+  d sigma / d e is within ``linearity`` (10 %) of the largest rate seen before the rate first
+  falls below ``fraction`` of it. Re-loading a precompact starts with a softer "toe" while the
+  unloaded contacts re-seat (level-1 closed-die precompact at density 0.69: rates 27, 110, 117,
+  then 258 sigma_y per unit strain up to the plateau), so the line is not forced through the
+  first increment; ``e0`` (the strain where the line meets zero stress) absorbs the toe, as
+  in toe-compensated offset yield of a tensile test. A bilinear curve gives its own line.
 
 ``method="offset"``: yield is where the plastic (offset) strain ``e - e0 - sigma / k`` first
 reaches ``offset`` (0.002), interpolated linearly between the two increments that bracket it.
@@ -124,31 +129,45 @@ def path_curve(history, start=None, stress="norm"):
     return Er, Ez, Sr, Sz, e, sigma
 
 
-def elastic_line(e, sigma, fit=3, linearity=0.1):
-    """(k, e0) of the elastic reloading line sigma = k (e - e0), fitted to the first ``fit``
-    increments that stay within ``linearity`` of the first increment's rate."""
+def _rates(e, sigma) -> np.ndarray:
     de, ds = np.diff(e), np.diff(sigma)
-    ok = de > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(de > 0, ds / np.where(de > 0, de, 1.0), np.nan)
+
+
+def elastic_line(e, sigma, linearity=0.1, fraction=0.05):
+    """(k, e0, last) of the elastic reloading line sigma = k (e - e0): a least-squares line
+    through the increments of the stiffest linear run before the first plateau (rates within
+    ``linearity`` of the largest rate before the rate first falls below ``fraction`` of it);
+    ``last`` is the index of the last point of that run."""
+    rate = _rates(e, sigma)
+    ok = np.isfinite(rate)
     if not ok.any():
         raise YieldNotFound("the history does not move along its path")
-    first = int(np.argmax(ok))
-    r1 = ds[first] / de[first]
-    if not r1 > 0:
-        raise YieldNotFound(f"the stress does not rise on the first increment (rate {r1:.3g})")
-    last = first + 1  # points [0, last] take part
-    while (last - first < fit and last < len(de)
-           and (de[last] <= 0 or abs(ds[last] / de[last] - r1) <= linearity * r1)):
-        last += 1
-    x, y = e[:last + 1], sigma[:last + 1]
-    if len(x) == 2 or np.ptp(x) == 0:
-        k = r1
-        e0 = e[first] - sigma[first] / k
+    top, end = -np.inf, len(rate)
+    for j, r in enumerate(rate):
+        if not ok[j]:
+            continue
+        if top > 0 and r < fraction * top:
+            end = j  # the first plateau increment
+            break
+        top = max(top, r)
+    if not top > 0:
+        raise YieldNotFound(f"the stress does not rise along the path (rate {top:.3g})")
+    peak = int(np.nanargmax(np.where(ok[:end], rate[:end], -np.inf)))
+    lo = hi = peak
+    near = ok & (rate >= (1 - linearity) * top)
+    while lo > 0 and (near[lo - 1] or not ok[lo - 1]):
+        lo -= 1
+    while hi + 1 < end and (near[hi + 1] or not ok[hi + 1]):
+        hi += 1
+    x, y = e[lo:hi + 2], sigma[lo:hi + 2]
+    if len(x) == 2:
+        k = float(rate[peak])
     else:
-        k, b = np.polyfit(x, y, 1)
-        e0 = -b / k
-    if not k > 0:
-        raise YieldNotFound(f"elastic slope {k:.3g} is not positive")
-    return float(k), float(e0)
+        k = float(np.polyfit(x, y, 1)[0])
+    e0 = float(np.mean(x) - np.mean(y) / k)
+    return k, e0, hi + 1
 
 
 def _unit(dEr, dEz):
@@ -157,7 +176,7 @@ def _unit(dEr, dEz):
 
 
 def yield_point(history, method: str = "offset", offset: float = 0.002, *, start=None,
-                stress: str = "norm", fraction: float = 0.05, fit: int = 3,
+                stress: str = "norm", fraction: float = 0.05,
                 linearity: float = 0.1) -> YieldPoint:
     """The yield point of a re-loading history (module docstring for the definitions).
 
@@ -173,15 +192,15 @@ def yield_point(history, method: str = "offset", offset: float = 0.002, *, start
     if len(e) < 3:
         raise YieldNotFound(f"{len(e)} points: too few for an elastic line and yield")
     shift = 1 if start is not None else 0
-    k, e0 = elastic_line(e, sigma, fit, linearity)
+    k, e0, last = elastic_line(e, sigma, linearity, fraction)
     common = dict(slope=k, e0=e0, method=method)
     if method == "offset":
         g = e - e0 - sigma / k - offset
-        hits = np.nonzero(g[1:] >= 0)[0]
+        hits = np.nonzero(g[last:] >= 0)[0]
         if not len(hits):
-            raise YieldNotFound(f"plastic strain reaches {g.max() + offset:.3g} < offset "
-                                f"{offset:g}: re-load further")
-        i = int(hits[0]) + 1
+            raise YieldNotFound(f"plastic strain reaches {g[last:].max() + offset:.3g} < "
+                                f"offset {offset:g}: re-load further")
+        i = int(hits[0]) + last
         f = float(-g[i - 1] / (g[i] - g[i - 1])) if g[i] != g[i - 1] else 1.0
 
         def at(a):
@@ -191,10 +210,8 @@ def yield_point(history, method: str = "offset", offset: float = 0.002, *, start
         return YieldPoint(i - 1 + f - shift, at(Sr), at(Sz), dEr, dEz, strain=at(e),
                           stress=at(sigma), plastic_strain=at(e) - e0 - at(sigma) / k,
                           Er=at(Er), Ez=at(Ez), **common)
-    de, ds = np.diff(e), np.diff(sigma)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rate = np.where(de > 0, ds / de, np.inf)
-    hits = np.nonzero(rate < fraction * k)[0]
+    rate = _rates(e, sigma)
+    hits = last + np.nonzero(rate[last:] < fraction * k)[0]
     if not len(hits):
         raise YieldNotFound(f"no increment with a rate below {fraction:g} of the elastic "
                             f"slope {k:.3g}: no plateau yet, re-load further")
