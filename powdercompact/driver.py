@@ -61,7 +61,7 @@ class Driver:
     def __init__(self, model, *, newton=None, stepping=None, observers=(), progress=None):
         self.model = model
         self.newton = newton or NewtonOptions(force_floor=model.force_floor,
-                                              length_floor=1e-12 * model.R0)
+                                              length_floor=model.length_floor)
         self.stepping = stepping or StepOptions()
         self.observers = list(observers)
         self.progress = progress

@@ -59,6 +59,12 @@ class UnitCellModel:
         return 0.05 * sy / self.material.E * h
 
     @property
+    def length_floor(self) -> float:
+        """1e-6 R0: with the relative step test sqrt(tol) x this, a correction below 1e-10 R0 is
+        converged even when the displacements themselves are still tiny (the first steps)."""
+        return 1e-6 * self.R0
+
+    @property
     def force_floor(self) -> float:
         """1e-5 E R0^2: below tol times this, a residual is round-off (noise ~ 1e-13 E R0^2)."""
         return 1e-5 * float(self.material.E) * self.R0**2

@@ -208,7 +208,7 @@ def solver_options(scene, model):
 
     st = scene.stepping
     newton = NewtonOptions(tol=st.tolerance, max_iterations=st.max_iterations,
-                           force_floor=model.force_floor, length_floor=1e-12 * model.R0)
+                           force_floor=model.force_floor, length_floor=model.length_floor)
     stepping = StepOptions(initial=st.initial_increment, max=st.max_increment,
                            min=st.min_increment, growth=st.growth, cutback=st.cutback,
                            max_cutbacks=st.max_cutbacks)
