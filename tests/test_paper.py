@@ -1,0 +1,236 @@
+"""The paper reproduction: figures, the validation rows and report, run_paper end to end.
+
+Figures and verdicts are checked on synthetic histories whose numbers we choose, so that a
+verdict is known in advance (an isostatic minimum of 1.90 at -Ez = 0.11 is within the 5 % and
++-0.03 bounds around the paper's 1.92 at 0.10; one of 2.2 is not).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+
+import numpy as np
+import pytest
+
+from powdercompact.models import MODELS
+from powdercompact.studies import figures as F
+from powdercompact.studies import paper
+from powdercompact.studies.report import pz_minimum, validation_rows, write_report
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+# -- synthetic histories -----------------------------------------------------------------------
+
+def _uniaxial(n=120, end=-0.5):
+    ez = np.linspace(-1e-4, end, n)
+    x = -ez
+    h = np.exp(ez)
+    a = np.sqrt(2.0 / 3.0 / h * (1 - h**3)) * (1 - 0.3 * np.clip(x - 0.25, 0, None))
+    pz = 1 + 2 * np.exp(-x / 0.15)  # about 3 at small strain, towards 1
+    r = 1 + 0.5 * np.clip(x - 0.1, 0, None) ** 2
+    return {"Ez": ez, "Er": np.log(r), "density": 2 / 3 / (r**2 * h), "H_R0": h, "R_R0": r,
+            "a_R0": a, "pz_sy": pz, "Sz_sy": (a / r) ** 2 * pz}
+
+
+def _cylinder(level=F.PLANE_STRAIN_PZ):
+    ez = np.linspace(-1e-4, -0.3, 60)
+    x = -ez
+    pz = level + (3 - level) * np.exp(-x / 0.05)
+    return {"Ez": ez, "Er": 0 * ez, "density": np.pi / 4 / np.exp(ez), "H_R0": np.exp(ez),
+            "R_R0": 1 + 0 * ez, "a_R0": np.sqrt(x), "pz_sy": pz, "Sz_sy": np.sqrt(x) * pz}
+
+
+def _path(psi_pi, pz_min, at, n=200, density=0.97):
+    """A proportional path whose pz_bar has its minimum pz_min at -Ez = at (when Ez moves)."""
+    c, s = math.cos(psi_pi * math.pi), math.sin(psi_pi * math.pi)
+    length = math.log(density / (2 / 3)) / -(2 * c + s)
+    t = np.linspace(1e-4, length, n)
+    er, ez = c * t, s * t
+    d = 2 / 3 * np.exp(-(2 * er + ez))
+    x = -ez
+    pz = pz_min + 100 * (x - at) ** 2 + 1.0 * np.exp(-x / 0.01)
+    az = 0.3 * (d - 2 / 3) + 1e-3
+    ar = az * (0.5 + 3.75 * (d - 2 / 3)) if psi_pi == 1.5 else 2 * az  # crossing near 0.8
+    sm = (1.0 if psi_pi == 1.25 else 0.7) * 3 * (d - 2 / 3) ** 1.2
+    return {"Ez": ez, "Er": er, "density": d, "pz_sy": pz, "pr_sy": pz * 0.9,
+            "Sz_sy": sm * 1.1, "Sr_sy": sm * 0.95, "Sm_sy": sm, "S_sy": sm * 0.15,
+            "Az_A0": az, "Ar_A0": ar, "As": ar + 2 * az}
+
+
+def _surface(kind="isostatic", density=0.8, scale=0.5):
+    """A convex surface in the third quadrant (compression negative), with a corner."""
+    theta = np.linspace(np.pi, 1.5 * np.pi, 7)
+    sr, sz = scale * np.cos(theta), scale * np.sin(theta)
+    normals = np.column_stack([np.cos(theta), np.sin(theta)])
+    loading = np.array([sr[3], sz[3]])
+    sr[2] = sr[4] = sr[3]  # three probes at the loading point, normals fanned: a corner
+    sz[2] = sz[4] = sz[3]
+    return F.SurfaceData(kind, density, sr, sz, normals, loading,
+                         np.full(7, 1.2e-3))
+
+
+@pytest.fixture
+def roles():
+    return {"uniaxial": _uniaxial(), "cylinder": _cylinder(),
+            "isostatic": _path(1.25, 1.90, 0.11), "closed_die": _path(1.5, 1.90 * 0.87, 0.30)}
+
+
+@pytest.fixture
+def surfaces():
+    return {("isostatic", 0.8): _surface(), ("closed_die", 0.8): _surface("closed_die"),
+            ("isostatic", 0.9): _surface(density=0.9, scale=0.6)}
+
+
+def _rows_by_quantity(rows):
+    return {r["quantity"]: r for r in rows}
+
+
+def _csv(path):
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.reader(fh))
+
+
+# -- figures -----------------------------------------------------------------------------------
+
+def _models():
+    return {n: MODELS.get(n)() for n in ("fleck", "gurson")}
+
+
+def test_every_figure_writes_png_and_csv_with_its_columns(tmp_path, roles, surfaces):
+    paths = {1.25: roles["isostatic"], 1.5: roles["closed_die"], 1.1: _path(1.1, 2.0, 0.05)}
+    iso = {0.7: np.array([[0.2, 0.1], [0.25, -0.05]]), 0.8: np.array([[0.5, 0.2]])}
+    p = paper.plan(quick=False)
+    figs = paper.make_figures(tmp_path, roles, paths, surfaces, iso, p)
+    assert len(figs) == 18
+    for f in figs:
+        assert f.png.read_bytes()[:8] == PNG_MAGIC and f.png.stat().st_size > 5000, f.name
+        rows = _csv(f.csv)
+        assert tuple(rows[0]) == F.CSV_COLUMNS[f.name], f.name
+    complete = {f.name for f in figs if f.complete}
+    assert {"fig4a", "fig4b", "fig6a_sphere", "fig6a_cylinder", "fig6b", "fig7", "fig8a",
+            "fig8b", "fig14"} <= complete
+
+
+def test_fig4b_puts_laptev_beside_the_fe_curve(tmp_path, roles):
+    f = F.fig4b(roles["uniaxial"], tmp_path / "fig4b.png", MODELS.get("laptev")())
+    rows = _csv(f.csv)
+    series = {r[0] for r in rows[1:]}
+    assert series == {"FE a/R0", "FE a/H", "Laptev eq. 8 a/R0", "Laptev eq. 8 a/H"}
+    h = roles["uniaxial"]["H_R0"][10]
+    laptev = [r for r in rows[1:] if r[0] == "Laptev eq. 8 a/R0"][10]
+    assert float(laptev[2]) == pytest.approx(math.sqrt(2 / 3 / h * (1 - h**3)))
+
+
+def test_yield_figures_negate_the_fe_stresses(tmp_path, surfaces):
+    hist = F.SurfaceData("isostatic", 0.8, -surfaces[("isostatic", 0.8)].Sr,
+                         -surfaces[("isostatic", 0.8)].Sz)
+    raw = type("Raw", (), {"Sr": hist.Sr, "Sz": hist.Sz, "normals": None,
+                           "loading_point": (0.3, 0.3)})()
+    s = F.as_surface(raw, "isostatic", 0.8)  # a compression-positive object is negated
+    assert np.all(s.Sr <= 1e-12) and np.all(s.Sz <= 1e-12) and np.all(s.loading < 0)
+    f = F.fig16({("isostatic", 0.8): s}, tmp_path / "fig16a.png", _models(), "isostatic")
+    fe = [r for r in _csv(f.csv)[1:] if r[0].startswith("FE")]
+    assert fe and all(float(r[1]) <= 1e-12 for r in fe)  # Sm_sy_signed: compression negative
+    assert "isostatic precompact 0.7" in f.missing and "isostatic precompact 0.9" in f.missing
+
+
+def test_missing_data_is_named_in_the_result(tmp_path):
+    f = F.fig7(None, None, tmp_path / "fig7.png", MODELS.get("helle")())
+    assert f.missing == ["isostatic run", "closed die run"] and f.png.exists()
+    assert [r[0] for r in _csv(f.csv)[1:]][0].startswith("Helle eq. 9")
+
+
+# -- validation rows ---------------------------------------------------------------------------
+
+def test_isostatic_minimum_1_90_at_0_11_is_within_the_bounds(roles, surfaces):
+    rows = _rows_by_quantity(validation_rows(roles, surfaces))
+    assert rows["isostatic min pz_bar/sigma_y"]["within"] is True
+    assert rows["-Ez at isostatic min pz_bar"]["within"] is True
+    assert rows["closed-die min pz_bar below isostatic"]["within"] is True
+    assert rows["-Ez at closed-die min pz_bar"]["within"] is True
+    assert rows["plane-strain pz_bar/sigma_y at -Ez 0.3"]["within"] is True
+
+
+def test_isostatic_minimum_2_2_fails(roles):
+    roles["isostatic"] = _path(1.25, 2.2, 0.10)
+    rows = _rows_by_quantity(validation_rows(roles, {}))
+    assert rows["isostatic min pz_bar/sigma_y"]["within"] is False
+    assert rows["-Ez at isostatic min pz_bar"]["within"] is True
+    assert rows["closed-die min pz_bar below isostatic"]["within"] is False  # 25 % lower
+
+
+def test_a_curve_that_never_turns_has_no_minimum():
+    c = _path(1.25, 1.9, 0.5)  # still falling at the end of the run
+    assert pz_minimum(c)[2] is False
+    rows = _rows_by_quantity(validation_rows({"isostatic": c}, {}))
+    assert rows["isostatic min pz_bar/sigma_y"]["within"] is None
+
+
+def test_plane_strain_off_by_more_than_3_percent_fails(roles):
+    roles["cylinder"] = _cylinder(level=1.0)
+    rows = _rows_by_quantity(validation_rows(roles, {}))
+    assert rows["plane-strain pz_bar/sigma_y at -Ez 0.3"]["within"] is False
+
+
+def test_qualitative_rows(roles, surfaces):
+    rows = _rows_by_quantity(validation_rows(roles, surfaces))
+    for q in ("uniaxial pz_bar/sigma_y at -Ez 0.003-0.01", "uniaxial pz_bar/sigma_y falls "
+              "towards 1", "uniaxial Sz/sigma_y rises towards 1", "isostatic Ar > Az",
+              "isostatic Sm - closed-die Sm at equal density", "Laptev eq. 8 a / FE a for "
+              "-Ez > 0.25", "normals fanned at the loading point", "probe plateau strain"):
+        assert rows[q]["within"] is True, (q, rows[q])
+    crossing = rows["closed-die Ar/Az crossing density"]
+    assert crossing["within"] is True, crossing
+    assert rows["max Gurson eq. 16 phi at FE yield points"]["within"] is True
+    assert rows["max Fleck eq. 15 phi at FE yield points, density 0.7"]["within"] is None
+
+
+def test_a_surface_outside_gurson_fails(roles):
+    big = {("isostatic", 0.9): _surface(density=0.9, scale=1.2)}  # |S| > density at Sm = 0
+    rows = _rows_by_quantity(validation_rows(roles, big))
+    assert rows["max Gurson eq. 16 phi at FE yield points"]["within"] is False
+
+
+def test_report_says_where_we_disagree(tmp_path, roles):
+    roles["isostatic"] = _path(1.25, 2.2, 0.10)
+    rows = validation_rows(roles, {})
+    fig = F.fig4a(roles["uniaxial"], tmp_path / "figures" / "fig4a.png")
+    report = write_report(tmp_path / "report.md", rows, [fig],
+                          {"mode": "quick", "mesh_level": 0, "wall_time_s": 1.0, "runs": []})
+    text = report.read_text()
+    disagree = text.split("## Where we disagree with the paper")[1].split("## ")[0]
+    assert "isostatic min pz_bar/sigma_y" in disagree and "1.92" in disagree
+    assert "![fig4a](figures/fig4a.png)" in text
+    assert "| isostatic min pz_bar/sigma_y | 1.92 (sec. 4.3.1) |" in text
+
+
+# -- run_paper ---------------------------------------------------------------------------------
+
+def test_run_paper_smoke(tmp_path, monkeypatch):
+    """Level 0, two paths, no probes, no Fig. 5: the pipeline end to end in seconds."""
+    monkeypatch.setattr(paper, "QUICK_LEVEL", 0)
+    monkeypatch.setattr(paper, "QUICK_PSIS", (1.25, 1.5))
+    monkeypatch.setattr(paper, "QUICK_PRECOMPACTS", ())
+    monkeypatch.setattr(paper, "WITH_FIG5", False)
+    report = paper.run_paper(tmp_path, quick=True, scheduler="serial")
+    text = report.read_text()
+    assert "Mode: quick; mesh level 0" in text
+    for name in ("fig4a", "fig4b", "fig6a_sphere", "fig6a_cylinder", "fig7", "fig8b"):
+        assert (tmp_path / "figures" / f"{name}.png").stat().st_size > 5000
+        assert (tmp_path / "figures" / f"{name}.csv").exists()
+    assert "- fig14: isostatic precompact 0.8; closed_die precompact 0.8" in text
+
+
+def test_run_paper_quick(tmp_path):
+    """The whole quick reproduction (level 1, local processes): about 15 s on two cores."""
+    t0 = time.perf_counter()
+    report = paper.run_paper(tmp_path, quick=True)
+    wall = time.perf_counter() - t0
+    text = report.read_text()
+    assert "0 not completed" in text
+    assert len(list((tmp_path / "figures").glob("*.png"))) == 18
+    assert all((tmp_path / "fig5" / f"fig5{x}.png").exists() for x in "abc")
+    assert wall < 120
