@@ -47,8 +47,9 @@ def test_isostatic_minimum_lies_at_ten_percent_strain(isostatic):
     assert at == pytest.approx(0.10, abs=0.03)
 
 
-@pytest.mark.xfail(strict=True, reason="we get 1.77 at level 3 (8 % below 1.92) and lower on "
-                   "finer meshes (docs/validation.md)")
+@pytest.mark.xfail(strict=True, reason="we get 1.80 at level 3 (6 % below 1.92) with a measured "
+                   "between nodes from the gap; 1.93 with a snapped to the last node in "
+                   "contact (docs/validation.md)")
 def test_isostatic_minimum_is_1_92(isostatic):
     pz, _, _ = pz_minimum(isostatic)
     assert pz == pytest.approx(1.92, rel=0.05)
@@ -64,9 +65,8 @@ def test_closed_die_minimum_is_below_the_isostatic_one(isostatic, closed_die):
     assert pz_minimum(closed_die)[0] < pz_minimum(isostatic)[0]
 
 
-@pytest.mark.xfail(strict=True, reason="we get 8 % lower (paper: 13 +- 4 points), "
-                   "docs/validation.md")
 def test_closed_die_minimum_is_13_percent_lower(isostatic, closed_die):
+    """10.9 % measured at level 3 (1.60 against 1.80)."""
     drop = 1 - pz_minimum(closed_die)[0] / pz_minimum(isostatic)[0]
     assert drop == pytest.approx(0.13, abs=0.04)
 

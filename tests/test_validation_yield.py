@@ -1,0 +1,73 @@
+"""Validation against the paper's section 4.4 (yield surfaces) and 4.1.2 (plane strain).
+
+Paper: the yield surfaces of the precompacts lie inside Gurson's (eq. 16) and, for density
+> 0.7, inside Fleck's (eq. 15); they have a corner at the loading point of the precompaction
+path; the plateaus appear at 6e-4 to 2e-3 macroscopic strain. A plane-strain cylinder between
+frictionless plates settles near pz/sigma_y = 2/sqrt(3) at about -Ez = 0.3 (bound of issue 5:
+within 3 %).
+
+Yield probing runs at level 2 to stay in the default test run (an isostatic precompact to
+density 0.8, unloaded, re-loaded along the paper's nine directions). The report's own checks
+(studies.report) judge the surfaces, so the tests and `powdercompact paper` agree.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import powdercompact
+from powdercompact.scene import Scene, load_scene
+from powdercompact.studies.probing import DIRECTIONS, probe_specs, yield_surface
+from powdercompact.studies.report import _corner, _inside, _plateaus
+from powdercompact.studies.figures import as_surface
+from powdercompact.studies.runs import run_many
+
+SCENES = Path(__file__).parents[1] / "examples" / "scenes"
+
+
+@pytest.fixture(scope="module")
+def surface(tmp_path_factory):
+    base = load_scene(SCENES / "isostatic.toml").to_dict()
+    base["mesh"]["level"] = 2
+    base["output"] = {}
+    out = tmp_path_factory.mktemp("probes")
+    histories = run_many(probe_specs(base, "isostatic", 0.8), out, progress=False)
+    ys = yield_surface(histories, "isostatic", 0.8, method="offset", offset=0.002)
+    plateau = yield_surface(histories, "isostatic", 0.8, method="plateau")
+    strains = [p.strain for p in plateau.points if p is not None]
+    return {("isostatic", 0.8): as_surface(ys, "isostatic", 0.8, yield_strains=strains)}
+
+
+def test_every_direction_yields(surface):
+    s = surface[("isostatic", 0.8)]
+    assert len(s.Sr) == len(DIRECTIONS)
+
+
+def test_yield_surface_lies_inside_gurson_and_fleck(surface):
+    rows = {r["quantity"]: r for r in _inside(surface)}
+    assert rows["max Gurson eq. 16 phi at FE yield points"]["within"] is True
+    assert rows["max Fleck eq. 15 phi at FE yield points, density > 0.7"]["within"] is True
+
+
+def test_corner_at_the_loading_point(surface):
+    """Several probes yield at (nearly) the loading point with a fan of strain-rate normals."""
+    row = _corner(surface)
+    assert row["within"] is True, row["ours"]
+
+
+def test_plateau_strains_as_in_the_paper(surface):
+    row = _plateaus(surface)
+    assert row["within"] is True, row["ours"]
+
+
+def test_plane_strain_cylinder_settles_near_2_over_sqrt3():
+    """The median of pz/sigma_y over -Ez in [0.25, 0.35] (the paper's "settles ... at about
+    -Ez = 0.3") within 3 % of 2/sqrt(3); default mesh, plane strain, Q4/P0."""
+    data = load_scene(SCENES / "cylinder_plane_strain.toml").to_dict()
+    data["output"] = {}
+    data["load"]["stage"] = [{"kind": "uniaxial", "to_Ez": -0.35}]
+    h = powdercompact.run(Scene.model_validate(data)).columns
+    window = (-h["Ez"] >= 0.25) & (-h["Ez"] <= 0.35)
+    assert window.sum() >= 5
+    assert np.median(h["pz_sy"][window]) == pytest.approx(2 / np.sqrt(3), rel=0.03)
