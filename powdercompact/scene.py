@@ -31,6 +31,8 @@ from pydantic import (
     model_validator,
 )
 
+from powdercompact.elements.pressure import MIXED_PAIRS as ELEMENT_PRESSURE
+
 INITIAL_DENSITY = 2.0 / 3.0
 VTK_FIELDS = (
     "displacement",
@@ -42,7 +44,7 @@ VTK_FIELDS = (
     "contact_pressure",
 )
 # Element/pressure pairs of the mixed (hybrid) elements; pressure "none" goes with any element.
-MIXED_PAIRS = {("Q4", "P0"), ("Q8", "P1"), ("Q9", "P1"), ("T6", "P0")}
+MIXED_PAIRS = set(ELEMENT_PRESSURE.items())
 DEFAULT_PRESSURE = {"Q4": "P0", "Q8": "P1", "Q9": "P1", "T6": "P0", "T3": "none"}
 # Stop keys each stage kind accepts; an unload stage ends when both wall loads vanish.
 STOP_KEYS = ("to_Ez", "to_Er", "to_density", "to_Sz_sy")

@@ -18,9 +18,9 @@ import pytest
 
 import powdercompact
 from powdercompact.scene import Scene, load_scene
+from powdercompact.studies.figures import as_surface
 from powdercompact.studies.probing import DIRECTIONS, probe_specs, yield_surface
 from powdercompact.studies.report import _corner, _inside, _plateaus
-from powdercompact.studies.figures import as_surface
 from powdercompact.studies.runs import run_many
 
 SCENES = Path(__file__).parents[1] / "examples" / "scenes"

@@ -25,20 +25,14 @@ from powdercompact.mesh.quarter_disk import QuarterDisk
 from powdercompact.model import UnitCellModel
 from powdercompact.observers.vtk import VtkObserver
 from powdercompact.render import render_frame, render_shapes
+from powdercompact.scene import VTK_FIELDS
 
 log = logging.getLogger(__name__)
 
 UNIAXIAL_EZ = (-0.025, -0.1, -0.3, -0.5)
 QUICK_EZ = (-0.025, -0.1)
 ISOSTATIC_EZ = -0.025
-FIELDS = (
-    "stress",
-    "von_mises",
-    "pressure",
-    "eff_plastic_strain",
-    "contact_status",
-    "contact_pressure",
-)
+FIELDS = tuple(f for f in VTK_FIELDS if f != "displacement")
 
 
 def compress(directory, path, walls, targets, level: int):
