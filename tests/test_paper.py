@@ -234,3 +234,17 @@ def test_run_paper_quick(tmp_path):
     assert len(list((tmp_path / "figures").glob("*.png"))) == 18
     assert all((tmp_path / "fig5" / f"fig5{x}.png").exists() for x in "abc")
     assert wall < 120
+
+
+def test_corner_span_does_not_wrap_across_180_degrees():
+    """Normals at 175, -175 and 179 degrees span 10 degrees (not 350)."""
+    from types import SimpleNamespace
+
+    from powdercompact.studies.report import corner_span
+
+    ang = np.radians([175.0, -175.0, 179.0])
+    s = SimpleNamespace(loading=(1.0, 1.0), normals=np.c_[np.cos(ang), np.sin(ang)],
+                        Sr=np.ones(3), Sz=np.ones(3))
+    n, spread = corner_span(s)
+    assert n == 3
+    assert spread == pytest.approx(10.0, abs=1e-9)

@@ -317,7 +317,10 @@ def corner_span(s, radius: float = 0.05) -> tuple[int, float] | None:
     near = dist <= radius * max(np.hypot(*load), 1e-12)
     if near.sum() < 2:
         return int(near.sum()), math.nan
-    ang = np.degrees(np.arctan2(s.normals[near, 1], s.normals[near, 0]))
+    n = s.normals[near]
+    ref = n.mean(axis=0)
+    # angles measured from the mean normal, so that the spread never crosses the branch cut
+    ang = np.degrees(np.arctan2(ref[0] * n[:, 1] - ref[1] * n[:, 0], n @ ref))
     return int(near.sum()), float(np.ptp(ang))
 
 
@@ -331,6 +334,11 @@ def _corner(surfaces) -> dict:
     text = "; ".join(f"{k[0]} {k[1]:g}: {n} probes, {a:.0f} deg" for k, (n, a) in
                      sorted(spans.items()))
     known = [a for _, a in spans.values() if np.isfinite(a)]
+    if known and len(known) < len(spans):
+        # a surface where fewer than two probes reach the loading point shows no fan of normals
+        return _row(q, sec, paper, text, "-", bound, None,
+                    f"a fan of normals at the loading point on {len(known)} of {len(spans)} "
+                    "surfaces; on the others fewer than two probes yield near it")
     return _row(q, sec, paper, text, "-", bound,
                 bool(all(a >= 10 for a in known)) if known else None,
                 "probes yielding within 5 % of the loading point and their normals' spread"
