@@ -64,16 +64,17 @@ def test_plateau_strains_as_in_the_paper(surface):
     assert row["within"] is True, row["ours"]
 
 
+@pytest.mark.xfail(strict=True, reason="1.196 at -Ez = 0.3 (+3.6 %), on a tooth of the saw-tooth; "
+                   "the median over -Ez 0.25-0.35 is 1.141 (-1.2 %): docs/validation.md")
 def test_plane_strain_cylinder_settles_near_2_over_sqrt3():
-    """The median of pz/sigma_y over -Ez in [0.25, 0.35] (the paper's "settles ... at about
-    -Ez = 0.3") within 3 % of 2/sqrt(3); default mesh, plane strain, Q4/P0."""
+    """pz/sigma_y at -Ez = 0.3 within 3 % of 2/sqrt(3) (issue 5's bound); default mesh, plane
+    strain, Q4/P0, run to -Ez = 0.35 and interpolated at 0.3."""
     data = load_scene(SCENES / "cylinder_plane_strain.toml").to_dict()
     data["output"] = {}
     data["load"]["stage"] = [{"kind": "uniaxial", "to_Ez": -0.35}]
     h = powdercompact.run(Scene.model_validate(data)).columns
-    window = (-h["Ez"] >= 0.25) & (-h["Ez"] <= 0.35)
-    assert window.sum() >= 5
-    assert np.median(h["pz_sy"][window]) == pytest.approx(2 / np.sqrt(3), rel=0.03)
+    pz = float(np.interp(0.3, -h["Ez"], h["pz_sy"]))
+    assert pz == pytest.approx(2 / np.sqrt(3), rel=0.03)
 
 
 @pytest.mark.slow
