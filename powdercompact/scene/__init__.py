@@ -1,0 +1,37 @@
+"""Scenes: one TOML file that says everything a run needs, checked before any work is done.
+
+A scene names the particle (geometry), its mesh, material and kinematics, the rigid walls,
+the sequence of load stages, the step control and the outputs. Every table is a pydantic model
+with ``extra="forbid"`` and strict types, so a misspelt key or a string where a number belongs
+is refused rather than silently defaulted. Problems are reported one a line in TOML terms,
+``[stepping] max_increment: must be > 0 (got -1.0)``, through :class:`SceneError`.
+
+Targets that no run could reach (a closed-die stage past full density, a density target below
+the density the stage starts at) are refused here too, from the kinematics of the unit cell
+alone: density = (2/3) exp(-(2 Er + Ez)) (DESIGN, "The unit cell"). The key reference with
+units, defaults and ranges is docs/scene.md.
+"""
+
+from powdercompact.scene.base import INITIAL_DENSITY
+from powdercompact.scene.errors import SceneError, describe
+from powdercompact.scene.geometry import (
+    DEFAULT_PRESSURE,
+    ELEMENT_PRESSURE,
+    MESH_KEYS_USED,
+    MIXED_PAIRS,
+    Geometry,
+    MeshSpec,
+)
+from powdercompact.scene.loading import load_scene
+from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
+from powdercompact.scene.model import _TABLES, NEEDS_LATERAL, NEEDS_TOP, Scene, SceneInfo
+from powdercompact.scene.output import VTK_FIELDS, Output
+from powdercompact.scene.stages import ALLOWED_STOPS, FIXED_PSI_PI, STOP_KEYS, Load, Stage
+from powdercompact.scene.stepping import Stepping
+
+__all__ = [
+    "ALLOWED_STOPS", "DEFAULT_PRESSURE", "ELEMENT_PRESSURE", "FIXED_PSI_PI", "INITIAL_DENSITY",
+    "MESH_KEYS_USED", "MIXED_PAIRS", "NEEDS_LATERAL", "NEEDS_TOP", "STOP_KEYS", "VTK_FIELDS",
+    "_TABLES", "Geometry", "Kinematics", "Load", "MaterialSpec", "MeshSpec", "Output", "Scene",
+    "SceneError", "SceneInfo", "Stage", "Stepping", "Walls", "describe", "load_scene",
+]

@@ -1,0 +1,152 @@
+"""SceneError, and pydantic validation errors told in TOML terms.
+
+Each problem becomes one line, ``[table] key: what is wrong (got value)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from pathlib import Path
+from typing import Any, Literal, get_args
+
+from pydantic import BaseModel, ValidationError
+
+
+class SceneError(ValueError):
+    """A scene that cannot be run: ``problems`` holds one line per problem, in TOML terms."""
+
+    def __init__(self, problems: list[str], source: str | Path | None = None):
+        self.problems = list(problems)
+        self.source = None if source is None else str(source)
+        where = f"invalid scene {self.source}" if self.source else "invalid scene"
+        n = len(self.problems)
+        head = f"{where} ({n} problem{'s' if n != 1 else ''}):"
+        super().__init__("\n".join([head, *("  " + p for p in self.problems)]))
+
+
+# --- pydantic errors in TOML terms ---------------------------------------------------------
+
+_KIND_OF = {
+    "int_type": "an integer", "int_parsing": "an integer", "int_from_float": "an integer",
+    "float_type": "a number", "float_parsing": "a number", "bool_type": "true or false",
+    "bool_parsing": "true or false", "string_type": "a string", "list_type": "an array",
+    "model_type": "a table", "dict_type": "a table", "model_attributes_type": "a table",
+}
+_COMPARE = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
+            "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}
+
+
+def describe(exc: ValidationError) -> list[str]:
+    """One line per problem: ``[table] key: what is wrong (got value)``."""
+    lines = []
+    for err in exc.errors():
+        table, key = _where(err["loc"])
+        for text in _message(err, table).splitlines():
+            lines.append(_join(table, key, text, custom=err["type"] == "value_error"))
+    return lines
+
+
+def _join(table: str, key: str, text: str, custom: bool) -> str:
+    # A validator's own lines start with their key (or a whole table path at the top level).
+    if key:
+        return f"{table} {key}: {text}"
+    if custom:
+        return f"{table} {text}" if table else text
+    return f"{table}: {text}" if table else f"the scene {text}"
+
+
+def _where(loc: tuple) -> tuple[str, str]:
+    """Split a pydantic location into a TOML table header and the key inside it."""
+    parts = list(loc)
+    if not parts:
+        return "", ""
+    table = str(parts.pop(0))
+    if parts[:1] == ["stage"] and len(parts) > 1 and isinstance(parts[1], int):
+        table += f".stage {parts[1] + 1}"
+        parts = parts[2:]
+    key = ""
+    for p in parts:
+        key += f" (item {p + 1})" if isinstance(p, int) else ("." if key else "") + str(p)
+    return f"[{table}]", key
+
+
+def _model_at(loc: tuple) -> tuple[type[BaseModel] | None, str | None]:
+    """The table model holding the last key of ``loc``, and that key."""
+    from powdercompact.scene.model import _TABLES  # model.py imports this module
+
+    names = [p for p in loc if isinstance(p, str)]
+    for cut in range(len(names), -1, -1):
+        model = _TABLES.get(".".join(names[:cut]))
+        if model is not None:
+            return model, (names[cut] if cut < len(names) else None)
+    return None, None
+
+
+def _keys(model: type[BaseModel]) -> list[str]:
+    return [f.alias or name for name, f in model.model_fields.items()]
+
+
+def _choices(model: type[BaseModel] | None, key: str | None) -> list[str]:
+    field = model.model_fields.get(key) if model and key else None
+    found: list[str] = []
+
+    def walk(tp: Any) -> None:
+        args = get_args(tp)
+        if getattr(tp, "__origin__", None) is Literal:
+            found.extend(str(a) for a in args)
+        for a in args:
+            walk(a)
+
+    if field is not None:
+        walk(field.annotation)
+    return found
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, dict):
+        return "a table"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _message(err: dict, table: str) -> str:
+    kind, loc, got = err["type"], err["loc"], err.get("input")
+    ctx = err.get("ctx") or {}
+    if kind == "value_error":
+        return str(ctx.get("error", err["msg"]))
+    if kind == "extra_forbidden":
+        model, key = _model_at(loc[:-1])
+        allowed = _keys(model) if model else []
+        what = "table" if len(loc) == 1 else "key"
+        near = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        return f"unknown {what}{hint}; allowed: {', '.join(allowed)}"
+    if kind == "literal_error":
+        allowed = re.findall(r"'([^']*)'", ctx.get("expected", ""))
+        if isinstance(got, str):
+            return f"unknown {got!r}; allowed: {', '.join(allowed)}"
+        return f"must be one of {', '.join(allowed)} (got {_show(got)})"
+    if kind in _COMPARE:
+        name, sign = _COMPARE[kind]
+        bound = ctx.get(name)
+        bound = f"{bound:g}" if isinstance(bound, int | float) else bound
+        return f"must be {sign} {bound} (got {_show(got)})"
+    if kind in _KIND_OF:
+        return f"must be {_KIND_OF[kind]} (got {_show(got)})"
+    if kind == "finite_number":
+        return f"must be a finite number (got {_show(got)})"
+    if kind == "missing":
+        if loc[-1:] in (("load",), ("stage",)):
+            return "missing: a scene needs at least one [[load.stage]] table"
+        allowed = _choices(*_model_at(loc))
+        return "missing (required)" + (f"; allowed: {', '.join(allowed)}" if allowed else "")
+    if kind == "string_too_short":
+        return f"must not be empty (got {_show(got)})"
+    if kind == "too_short":
+        if loc[-1:] == ("stage",):
+            return "empty: a scene needs at least one [[load.stage]] table"
+        return f"needs at least {ctx.get('min_length')} item(s)"
+    return f"{err['msg']} (got {_show(got)})"

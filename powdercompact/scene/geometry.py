@@ -1,0 +1,95 @@
+"""The [geometry] and [mesh] tables: the particle, its section, and how it is meshed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, ValidationInfo, model_validator
+
+from powdercompact.elements.pressure import MIXED_PAIRS as ELEMENT_PRESSURE
+from powdercompact.scene.base import _Table
+
+# Element/pressure pairs of the mixed (hybrid) elements; pressure "none" goes with any element.
+MIXED_PAIRS = set(ELEMENT_PRESSURE.items())
+DEFAULT_PRESSURE = {"Q4": "P0", "Q8": "P1", "Q9": "P1", "T6": "P0", "T3": "none"}
+# The [mesh] keys each built-in geometry uses; a mesh file brings its own nodes.
+MESH_KEYS_USED = {"sphere": ("level", "grading"), "cylinder": ("level", "grading"),
+                  "rectangle": ("nx", "ny"), "mesh": ()}
+
+
+class Geometry(_Table):
+    kind: Literal["sphere", "cylinder", "rectangle", "mesh"] = "sphere"
+    section: Literal["axisymmetric", "plane_strain"] | None = None
+    radius: float = Field(1.0, gt=0)
+    width: float | None = Field(None, gt=0)
+    height: float | None = Field(None, gt=0)
+    file: str | None = Field(None, min_length=1)
+
+    @model_validator(mode="after")
+    def _check(self, info: ValidationInfo) -> Geometry:
+        problems = self._section_problems() + self._shape_problems(info)
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+    def _section_problems(self) -> list[str]:
+        """Resolve the default section; refuse a sphere in plane strain and vice versa."""
+        default = {"sphere": "axisymmetric", "cylinder": "plane_strain"}.get(self.kind)
+        if self.section is None:
+            if default is None:
+                return [f'section: required for kind = "{self.kind}"; '
+                        "allowed: axisymmetric, plane_strain"]
+            self.section = default
+        elif self.kind == "sphere" and self.section != default:
+            return ['section: a sphere\'s section is axisymmetric; for plane strain use '
+                    'kind = "cylinder"']
+        elif self.kind == "cylinder" and self.section != default:
+            return ["section: a circular cylinder's cross-section is plane strain; "
+                    'its axisymmetric counterpart is kind = "sphere"']
+        return []
+
+    def _shape_problems(self, info: ValidationInfo) -> list[str]:
+        """width/height belong to rectangles, file to meshes, and nothing else."""
+        needed = {"rectangle": ("width", "height"), "mesh": ("file",)}.get(self.kind, ())
+        problems = []
+        for key in ("width", "height", "file"):
+            if key in needed and getattr(self, key) is None:
+                problems.append(f'{key}: required for kind = "{self.kind}"')
+            elif key not in needed and getattr(self, key) is not None:
+                owner = "rectangle" if key != "file" else "mesh"
+                problems.append(f'{key}: only for kind = "{owner}" (kind is "{self.kind}")')
+        if self.kind == "mesh" and self.file is not None:
+            problems += self._resolve_file((info.context or {}).get("base_dir"))
+        return problems
+
+    def _resolve_file(self, base_dir: str | Path | None) -> list[str]:
+        path = Path(base_dir or ".") / self.file
+        try:
+            found = path.is_file()
+        except (OSError, ValueError):  # a name the OS cannot even look up
+            found = False
+        if not found:
+            return [f"file: {self.file!r} not found (looked for {path.absolute()})"]
+        self.file = str(path.resolve())
+        return []
+
+
+class MeshSpec(_Table):
+    element: Literal["Q4", "Q8", "Q9", "T3", "T6"] = "Q4"
+    pressure: Literal["none", "P0", "P1"] | None = None
+    level: int = Field(3, ge=0, le=6)
+    grading: float = Field(4.0, ge=1, le=20)
+    nx: int = Field(8, ge=1)
+    ny: int = Field(8, ge=1)
+
+    @model_validator(mode="after")
+    def _pair(self) -> MeshSpec:
+        if self.pressure is None:
+            self.pressure = DEFAULT_PRESSURE[self.element]
+        if self.pressure != "none" and (self.element, self.pressure) not in MIXED_PAIRS:
+            pairs = ", ".join(f"{e}/{p}" for e, p in sorted(MIXED_PAIRS))
+            raise ValueError(f"pressure: {self.pressure!r} does not pair with element "
+                             f"{self.element!r}; allowed: {pairs}, or 'none' with any element")
+        return self
+

@@ -1,0 +1,124 @@
+"""The Scene root model: every table, the checks across tables, and the table map."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
+
+from powdercompact.scene.base import _given, _Table
+from powdercompact.scene.errors import SceneError, describe
+from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
+from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
+from powdercompact.scene.output import Output
+from powdercompact.scene.stages import Load, Stage
+from powdercompact.scene.stepping import Stepping
+from powdercompact.scene.targets import _Path
+
+NEEDS_TOP = {"uniaxial", "closed_die", "isostatic", "proportional"}
+NEEDS_LATERAL = {"closed_die", "isostatic", "proportional", "radial"}
+
+
+class SceneInfo(_Table):
+    name: str | None = Field(None, min_length=1)
+    description: str | None = None
+
+
+class Scene(_Table):
+    """A validated scene. Build it with :func:`load_scene` or :meth:`Scene.model_validate`."""
+
+    scene: SceneInfo = Field(default_factory=SceneInfo)
+    geometry: Geometry = Field(default_factory=Geometry)
+    mesh: MeshSpec = Field(default_factory=MeshSpec)
+    material: MaterialSpec = Field(default_factory=MaterialSpec)
+    kinematics: Kinematics = Field(default_factory=Kinematics)
+    walls_table: Walls = Field(default_factory=Walls, alias="walls")
+    load: Load
+    stepping: Stepping = Field(default_factory=Stepping)
+    output: Output = Field(default_factory=Output)
+
+    @classmethod
+    def model_validate(cls, obj: Any, **kwargs: Any) -> Scene:
+        """Validate a scene given as a dict; every problem is reported in one SceneError.
+
+        ``context`` may carry ``base_dir`` (mesh files are found relative to it), ``stem``
+        (the default scene name) and ``source`` (the file named in the error).
+        """
+        context = kwargs.get("context") or {}
+        try:
+            return super().model_validate(obj, **kwargs)
+        except ValidationError as exc:
+            raise SceneError(describe(exc), context.get("source")) from None
+
+    @property
+    def stages(self) -> list[Stage]:
+        return self.load.stage
+
+    def walls(self) -> tuple[str, ...]:
+        """The walls this scene has: a subset of ("top", "lateral"), in that order."""
+        return tuple(w for w in ("top", "lateral") if getattr(self.walls_table, w))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene as run, every default filled in (for run.json); loads back unchanged."""
+        data = self.model_dump(mode="json", by_alias=True, exclude_none=True)
+        for key in ("level", "grading", "nx", "ny"):
+            if key not in MESH_KEYS_USED[self.geometry.kind]:
+                del data["mesh"][key]
+        return data
+
+    @model_validator(mode="after")
+    def _across_tables(self, info: ValidationInfo) -> Scene:
+        if self.scene.name is None:
+            self.scene.name = (info.context or {}).get("stem") or "scene"
+        problems = (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems())
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+    def _idle_mesh_keys(self) -> list[str]:
+        """A [mesh] key that the geometry ignores is refused rather than silently unused."""
+        uses = MESH_KEYS_USED[self.geometry.kind]
+        return [f'[mesh] {k}: has no effect with geometry kind = "{self.geometry.kind}"'
+                for k in ("level", "grading", "nx", "ny") if _given(self.mesh, k) and k not in uses]
+
+    def _wall_problems(self) -> list[str]:
+        """Resolve the walls from the load path; refuse an explicit setting that contradicts it."""
+        kinds = [s.kind for s in self.stages]
+        many = len(kinds) > 1
+        problems = []
+        for wall, needs, absent in (("top", NEEDS_TOP, "a radial path has no top wall (Sz = 0)"),
+                                    ("lateral", NEEDS_LATERAL,
+                                     "a uniaxial path has no lateral wall (Sr = 0)")):
+            users = [(n, k) for n, k in enumerate(kinds, 1) if k in needs]
+            given = getattr(self.walls_table, wall)
+            if given is False and users:
+                n, k = users[0]
+                verb = "holds" if (wall, k) == ("lateral", "closed_die") else "drives"
+                problems.append(f"[walls] {wall} = false: {k} {verb} the {wall} wall"
+                                + (f" (load.stage {n})" if many else ""))
+            elif given is True and not users:
+                problems.append(f"[walls] {wall} = true: {absent}")
+            setattr(self.walls_table, wall, bool(users))
+        return problems
+
+    def _stage_problems(self) -> list[str]:
+        """Order of stages and reachability of their targets, before any work."""
+        path, problems, loaded = _Path(), [], False
+        for n, stage in enumerate(self.stages, 1):
+            if stage.kind == "unload":
+                if not loaded:
+                    problems.append(f"[load.stage {n}] kind: unload needs a compaction stage "
+                                    "before it")
+                loaded = False
+                continue
+            loaded = True
+            problems += path.check(n, stage)
+        return problems
+
+
+# The table model behind each TOML table path, for the error messages.
+_TABLES: dict[str, type[BaseModel]] = {
+    "": Scene, "scene": SceneInfo, "geometry": Geometry, "mesh": MeshSpec,
+    "material": MaterialSpec, "kinematics": Kinematics, "walls": Walls, "load": Load,
+    "load.stage": Stage, "stepping": Stepping, "output": Output,
+}

@@ -1,0 +1,43 @@
+"""The [output] table: history, VTK snapshots and their fields, checkpoints."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from powdercompact.scene.base import INITIAL_DENSITY, _Table
+
+VTK_FIELDS = (
+    "displacement",
+    "stress",
+    "von_mises",
+    "pressure",
+    "eff_plastic_strain",
+    "contact_status",
+    "contact_pressure",
+)
+
+
+class Output(_Table):
+    history: bool = True
+    vtk_every: int = Field(0, ge=0)
+    vtk_at_Ez: list[Annotated[float, Field(gt=-3, lt=0)]] = Field(default_factory=list)
+    vtk_at_density: list[Annotated[float, Field(gt=0, lt=1)]] = Field(default_factory=list)
+    revolve: int = 0
+    checkpoint: bool = False
+    fields: list[Literal[VTK_FIELDS]] = Field(default_factory=lambda: list(VTK_FIELDS))
+
+    @model_validator(mode="after")
+    def _check(self) -> Output:
+        problems = [f"vtk_at_density (item {i}): must exceed the initial density 2/3 "
+                    f"(got {d!r})" for i, d in enumerate(self.vtk_at_density, 1)
+                    if d <= INITIAL_DENSITY]
+        if self.revolve != 0 and not 8 <= self.revolve <= 360:
+            problems.append(f"revolve: must be 0 (none) or 8..360 (got {self.revolve})")
+        twice = sorted({f for f in self.fields if self.fields.count(f) > 1})
+        if twice:
+            problems.append(f"fields: listed more than once: {', '.join(twice)}")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self

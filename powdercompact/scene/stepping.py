@@ -1,0 +1,31 @@
+"""The [stepping] table: increment control and Newton iterations."""
+
+from __future__ import annotations
+
+from pydantic import Field, model_validator
+
+from powdercompact.scene.base import _Table
+
+
+class Stepping(_Table):
+    initial_increment: float = Field(1e-3, gt=0, le=1)
+    max_increment: float = Field(0.01, gt=0, le=1)
+    min_increment: float = Field(1e-7, gt=0)
+    growth: float = Field(1.5, gt=1, le=4)
+    cutback: float = Field(0.5, gt=0, lt=1)
+    max_cutbacks: int = Field(10, ge=0)
+    max_iterations: int = Field(25, ge=2, le=200)
+    tolerance: float = Field(1e-8, gt=1e-14, lt=1e-2)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Stepping:
+        problems = []
+        if self.max_increment < self.initial_increment:
+            problems.append(f"max_increment: must be >= initial_increment "
+                            f"(got {self.max_increment!r} < {self.initial_increment!r})")
+        if self.min_increment >= self.initial_increment:
+            problems.append(f"min_increment: must be < initial_increment "
+                            f"(got {self.min_increment!r} >= {self.initial_increment!r})")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self

@@ -1,0 +1,153 @@
+"""What every figure shares: the constants, the CSV layout, the result and data types, and the
+adapters from histories and yield surfaces to plain arrays (see the package docstring)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+SIGNED_NOTE = "FE stresses negated: compression negative, as eqs. 15-16"
+PLANE_STRAIN_PZ = 2.0 / math.sqrt(3.0)  # plane-strain yield strength over sigma_y
+DENSITY_0 = 0.64  # eqs. 9 and 12 with the random dense packing's density (paper, sec. 4.2.1)
+
+CSV_COLUMNS: dict[str, tuple[str, ...]] = {
+    "fig4a": ("series", "minus_Ez", "length_R0"),
+    "fig4b": ("series", "minus_Ez", "ratio"),
+    "fig6a_sphere": ("series", "minus_Ez", "stress_sy"),
+    "fig6a_cylinder": ("series", "minus_Ez", "stress_sy"),
+    "fig6b": ("series", "a_H", "pz_sy"),
+    "fig7": ("series", "density", "Sm_sy"),
+    "fig8a": ("series", "density", "area_A0"),
+    "fig8b": ("series", "density", "As"),
+    "fig10a": ("series", "minus_Ez", "pz_sy"),
+    "fig10b": ("series", "minus_Ez", "Sz_sy"),
+    "fig11a": ("series", "minus_Ez", "pr_sy"),
+    "fig11b": ("series", "minus_Ez", "Sr_sy"),
+    "fig12": ("series", "Sm_sy_signed", "S_sy_signed"),
+    "fig14": ("series", "Sr_sy_signed", "Sz_sy_signed", "n_2Er", "n_Ez"),
+    "fig15a": ("series", "Sr_sy_signed", "Sz_sy_signed"),
+    "fig15b": ("series", "Sm_sy_signed", "S_sy_signed"),
+    "fig16a": ("series", "Sm_sy_signed", "S_sy_signed"),
+    "fig16b": ("series", "Sm_sy_signed", "S_sy_signed"),
+}
+
+
+@dataclass
+class FigureResult:
+    """One written figure: its PNG and CSV, a caption, and what data it lacks (empty: none)."""
+
+    name: str
+    png: Path
+    csv: Path | None  # None: a picture with no plotted data (Fig. 5)
+    caption: str
+    missing: list[str] = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        return not self.missing
+
+
+@dataclass
+class Curve:
+    """One plotted line: legend label, x, y, matplotlib style and extra CSV columns."""
+
+    label: str
+    x: np.ndarray
+    y: np.ndarray
+    style: dict = field(default_factory=dict)
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass
+class SurfaceData:
+    """A probed yield surface in the comparators' convention (compression negative).
+
+    ``Sr``, ``Sz`` (n,) yield points over sigma_y; ``normals`` (n, 2) strain-rate directions
+    (2 dEr, dEz) at them; ``loading`` (Sr, Sz) of the precompaction loading point;
+    ``yield_strains`` (n,) macroscopic strain of each probe at yield (plateau), if known.
+    """
+
+    kind: str
+    density: float
+    Sr: np.ndarray
+    Sz: np.ndarray
+    normals: np.ndarray | None = None
+    loading: np.ndarray | None = None
+    yield_strains: np.ndarray | None = None
+
+    @property
+    def Sm(self) -> np.ndarray:
+        return (2.0 * self.Sr + self.Sz) / 3.0
+
+    @property
+    def S(self) -> np.ndarray:
+        return self.Sz - self.Sr
+
+
+# -- adapting inputs -----------------------------------------------------------------------------
+
+def columns(history) -> dict[str, np.ndarray] | None:
+    """The column arrays of a History, a dict of arrays, or None (no such run / no rows)."""
+    if history is None:
+        return None
+    cols = getattr(history, "columns", history)
+    if not cols or len(next(iter(cols.values()))) == 0:
+        return None
+    return {k: np.asarray(v, dtype=float) for k, v in cols.items()}
+
+
+def signed(values) -> np.ndarray:
+    """History stresses (compression positive) in the comparators' convention: negated."""
+    return -np.asarray(values, dtype=float)
+
+
+def _first_attr(obj, names):
+    for name in names:
+        value = obj.get(name) if isinstance(obj, Mapping) else getattr(obj, name, None)
+        if value is not None:
+            return value
+    return None
+
+
+def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceData | None:
+    """A :class:`SurfaceData` from a :class:`powdercompact.studies.probing.YieldSurface`
+    (attributes ``Sr``, ``Sz``, ``normals``, ``loading_point``) or a look-alike.
+
+    The points may also come as ``Sr_sy``/``Sz_sy`` or an (n, 2) ``points_rz``. The object's
+    convention is taken from a ``compression_negative`` attribute if it has one, else from the
+    sign of the mean stress (compressive states have 2 Sr + Sz > 0 in the history convention,
+    which YieldSurface uses); compression-positive points are negated. Directions without a
+    yield point (NaN) are left out.
+    """
+    if obj is None or isinstance(obj, SurfaceData):
+        return obj
+    sr, sz = _first_attr(obj, ("Sr", "Sr_sy")), _first_attr(obj, ("Sz", "Sz_sy"))
+    if sr is None or sz is None:
+        rz = _first_attr(obj, ("points_rz", "rz"))
+        if rz is None:
+            return None
+        rz = np.asarray(rz, dtype=float).reshape(-1, 2)
+        sr, sz = rz[:, 0], rz[:, 1]
+    sr, sz = np.asarray(sr, float).ravel(), np.asarray(sz, float).ravel()
+    keep = np.isfinite(sr) & np.isfinite(sz)
+    flag = _first_attr(obj, ("compression_negative",))
+    flip = (not flag) if flag is not None else bool(np.nanmean(2 * sr + sz) > 0)
+    sign = -1.0 if flip else 1.0
+    normals = _first_attr(obj, ("normals",))
+    if normals is not None:
+        normals = np.asarray(normals, float).reshape(-1, 2)
+        normals = normals[keep] if len(normals) == len(keep) else None
+    loading = _first_attr(obj, ("loading_point", "loading"))
+    strains = yield_strains if yield_strains is not None else _first_attr(
+        obj, ("yield_strains", "plateau_strains"))
+    if strains is not None:
+        strains = np.asarray(strains, float).ravel()
+        strains = strains[keep] if len(strains) == len(keep) else strains
+    return SurfaceData(kind, float(density), sign * sr[keep], sign * sz[keep], normals,
+                       None if loading is None else sign * np.asarray(loading, float).reshape(2),
+                       strains)
+

@@ -1,0 +1,88 @@
+"""Figs. 4a, 4b, 6a and 6b: the uniaxial sphere and the plane-strain cylinder."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from powdercompact.studies.figures.common import PLANE_STRAIN_PZ, Curve, FigureResult, columns
+from powdercompact.studies.figures.drawing import _hline, _need, draw
+
+# -- Fig. 4: uniaxial geometry -------------------------------------------------------------------
+
+def fig4a(uniaxial, png) -> FigureResult:
+    """a/R0, H/R0 and R/R0 against -Ez, uniaxial compression (Sr = 0)."""
+    c, missing, curves = columns(uniaxial), [], []
+    if _need(c, "uniaxial run", missing, ("a_R0", "H_R0", "R_R0")):
+        x = -c["Ez"]
+        curves = [Curve(f"FE {q[0]}/R0", x, c[q]) for q in ("a_R0", "H_R0", "R_R0")]
+    return draw(png, "fig4a", "Fig. 4a  uniaxial compression: particle geometry",
+                "-Ez = -ln(H/R0)", "length / R0", curves, missing,
+                "Contact radius a, half height H and mid-section radius R (over R0) against "
+                "the axial strain, uniaxial compression.")
+
+
+def fig4b(uniaxial, png, laptev=None) -> FigureResult:
+    """a/R0 and a/H against -Ez, FE beside Laptev and Ulyanov's eq. 8."""
+    c, missing, curves = columns(uniaxial), [], []
+    if _need(c, "uniaxial run", missing, ("a_R0", "H_R0")):
+        x, h = -c["Ez"], c["H_R0"]
+        curves = [Curve("FE a/R0", x, c["a_R0"], {"color": "C0"}),
+                  Curve("FE a/H", x, c["a_R0"] / h, {"color": "C1"})]
+        if laptev is not None:
+            a = np.asarray(laptev.predict("a_R0(H_R0)", h, extrapolate=True), float)
+            curves += [Curve("Laptev eq. 8 a/R0", x, a, {"color": "C0", "ls": "--"}),
+                       Curve("Laptev eq. 8 a/H", x, a / h, {"color": "C1", "ls": "--"})]
+        else:
+            missing.append("Laptev model (not installed)")
+    return draw(png, "fig4b", "Fig. 4b  contact radius: FE and Laptev & Ulyanov (eq. 8)",
+                "-Ez = -ln(H/R0)", "a/R0, a/H", curves, missing,
+                "Contact radius a/R0 and a/H against the axial strain; FE (solid) and "
+                "eq. 8 (dashed) evaluated at the FE's H/R0.")
+
+
+# -- Fig. 6: contact pressure, sphere and cylinder -----------------------------------------------
+
+def fig6a_sphere(uniaxial, png) -> FigureResult:
+    """pz_bar and Sz over sigma_y against -Ez for the sphere in uniaxial compression."""
+    c, missing, curves = columns(uniaxial), [], []
+    if _need(c, "uniaxial run", missing, ("pz_sy", "Sz_sy")):
+        x = -c["Ez"]
+        curves = [Curve("FE sphere pz_bar/sigma_y", x, c["pz_sy"]),
+                  Curve("FE sphere Sz/sigma_y", x, c["Sz_sy"])]
+    return draw(png, "fig6a_sphere", "Fig. 6a  sphere, uniaxial: contact pressure and Sz",
+                "-Ez", "stress / sigma_y (compression positive)", curves, missing,
+                "Mean axial contact pressure and macroscopic axial stress against the axial "
+                "strain, sphere in uniaxial compression.", decorate=_hline(1.0, "sigma_y"))
+
+
+def fig6a_cylinder(cylinder, png, uniaxial=None) -> FigureResult:
+    """pz_bar/sigma_y against -Ez for the plane-strain cylinder (and the sphere beside it)."""
+    c, s, missing, curves = columns(cylinder), columns(uniaxial), [], []
+    if _need(c, "plane-strain cylinder run", missing, ("pz_sy",)):
+        curves.append(Curve("FE cylinder (plane strain) pz_bar/sigma_y", -c["Ez"], c["pz_sy"]))
+    if s is not None and "pz_sy" in s:
+        curves.append(Curve("FE sphere pz_bar/sigma_y", -s["Ez"], s["pz_sy"], {"ls": "--"}))
+    return draw(png, "fig6a_cylinder", "Fig. 6a  cylinder between plates (plane strain)",
+                "-Ez", "pz_bar / sigma_y", curves, missing,
+                "Mean contact pressure of a plane-strain cylinder between frictionless plates, "
+                "with the sphere's; the line is the plane-strain yield strength 2/sqrt(3).",
+                decorate=_hline(PLANE_STRAIN_PZ, "2/sqrt(3)", ls=":"))
+
+
+def fig6b(uniaxial, cylinder, png) -> FigureResult:
+    """pz_bar/sigma_y against a/H for sphere and cylinder."""
+    missing, curves = [], []
+    for label, h in (("sphere", uniaxial), ("cylinder (plane strain)", cylinder)):
+        c = columns(h)
+        if _need(c, f"{label} run", missing, ("pz_sy", "a_R0", "H_R0")):
+            curves.append(Curve(f"FE {label}", c["a_R0"] / c["H_R0"], c["pz_sy"]))
+
+    def decorate(ax):
+        ax.axhline(PLANE_STRAIN_PZ, color="grey", ls=":", lw=0.8, label="2/sqrt(3)")
+        ax.axhline(1.0, color="grey", lw=0.8, label="sigma_y")
+
+    return draw(png, "fig6b", "Fig. 6b  contact pressure against a/H", "a/H",
+                "pz_bar / sigma_y", curves, missing,
+                "Mean contact pressure against contact radius over half height; the paper's "
+                "slip-line solution for a block is not drawn (no closed form here).",
+                note="slip-line block solution not drawn", decorate=decorate)
