@@ -13,9 +13,10 @@ def contact_extent(coord, gap, active_mask):
     """Contact edge between the last node in contact and the first one out, from the gap.
 
     Nodes are ordered from the contact's centre outwards; coord is the coordinate along the wall.
-    Near a smooth contact edge the gap grows as (coord - edge)^(3/2) (Hertz; Johnson 1985,
-    eq. 4.?); fitting g^(2/3) linearly through the first two open nodes and extrapolating to
-    zero places the edge between nodes instead of snapping it to the last node in contact.
+    Near a smooth contact edge the gap grows as (coord - edge)^(3/2) (the Hertz solution;
+    Johnson 1985, ch. 4); fitting g^(2/3) linearly through the first two open nodes and
+    extrapolating to zero places the edge between nodes instead of snapping it to the last node
+    in contact. (Exponents 2 and 1.25 gave 2.4x and 2.2x the Hertz error of 3/2: docs/theory.md.)
     """
     if not active_mask.any():
         return 0.0
@@ -23,8 +24,7 @@ def contact_extent(coord, gap, active_mask):
     if j + 2 >= len(coord):
         return float(coord[j])
     c1, c2 = coord[j + 1], coord[j + 2]
-    ex = float(__import__("os").environ.get("PC_EXP", 1.5))
-    g1, g2 = np.maximum(gap[j + 1], 0.0) ** (1 / ex), np.maximum(gap[j + 2], 0.0) ** (1 / ex)
+    g1, g2 = np.maximum(gap[j + 1], 0.0) ** (2 / 3), np.maximum(gap[j + 2], 0.0) ** (2 / 3)
     if g2 <= g1:
         return float(coord[j])
     edge = c1 - g1 * (c2 - c1) / (g2 - g1)
