@@ -45,7 +45,7 @@ class DisplacementFormulation:
 
     name = "none"
 
-    def __init__(self, geom, family_points=None):
+    def __init__(self, geom):
         self.geom = geom
 
     def response(self, B, H, mat_resp, material, kin, tangent=True):
