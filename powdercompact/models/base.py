@@ -25,82 +25,17 @@ from __future__ import annotations
 
 import inspect
 import math
-import re
-from abc import ABC, abstractmethod
-from collections.abc import Callable
+from abc import ABC
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from powdercompact.models.quantities import QUANTITIES as QUANTITIES
+from powdercompact.models.quantities import parse_quantity
+from powdercompact.models.quantities import quantity as quantity
+from powdercompact.models.validity import OutOfValidityError, _interval, format_interval
 from powdercompact.registry import Registry
-
-QUANTITIES: dict[str, str] = {
-    "a_R0(H_R0)": "contact radius a/R0 against half particle height H/R0 (uniaxial)",
-    "R_R0(H_R0)": "mid-section radius R/R0 against H/R0 (uniaxial, no lateral wall)",
-    "Py_sy(density)": "hydrostatic yield pressure P_y/sigma_y (>0 in compression)",
-    "Ac_R02(density)": "area of one interparticle contact A_c/R0^2",
-    "Z(density)": "coordination number (contacts per particle)",
-    "As(density)": "specific contact area: total contact area per particle / (4 pi R0^2)",
-    "yield_S_sy(Sm_sy; density)": "|S|/sigma_y on the yield surface at Sm/sigma_y (NaN off it)",
-    "yield_surface(density)": "curve (Sm_sy, S_sy): compressive half of the yield surface",
-    "yield_surface_rz(density)": "curve (Sr_sy, Sz_sy): the same points as yield_surface",
-    "a_R0(P_ER02)": "contact radius a/R0 against contact force P/(E R0^2) (elastic)",
-    "pz_E(a_R0)": "mean contact pressure p/E against contact radius a/R0 (elastic)",
-}
-
-_NAME = re.compile(r"^(\w+)\((\w+)(?:;\s*(\w+(?:,\s*\w+)*))?\)$")
-
-
-def parse_quantity(name: str) -> tuple[str, str, tuple[str, ...]]:
-    """Split ``"OUT(X; V1, V2)"`` into ``("OUT", "X", ("V1", "V2"))``; ValueError if malformed."""
-    match = _NAME.match(name)
-    if match is None:
-        raise ValueError(f"quantity name {name!r} does not read OUT(X) or OUT(X; V1, V2)")
-    out, variable, rest = match.groups()
-    return out, variable, tuple(v.strip() for v in rest.split(",")) if rest else ()
-
-
-def quantity(name: str, *, curve: tuple[str, str] | None = None) -> Callable:
-    """Mark a method as the hook computing ``name``; ``curve`` names the two returned axes.
-
-    The hook takes ``x`` positionally and the state variables and model parameters by
-    keyword; ``predict`` has already checked validity and filled in the defaults.
-    """
-    parse_quantity(name)
-
-    def mark(method: Callable) -> Callable:
-        method._pc_quantity = (name, curve)
-        return method
-
-    return mark
-
-
-def _interval(bounds: tuple) -> tuple[Any, Any, str]:
-    """(low, high) or (low, high, closure) with closure one of '[]', '[)', '(]', '()'."""
-    low, high, *rest = bounds
-    closure = rest[0] if rest else "[]"
-    if closure not in ("[]", "[)", "(]", "()"):
-        raise ValueError(f"interval closure {closure!r} is not one of [] [) (] ()")
-    return low, high, closure
-
-
-def format_interval(bounds: tuple) -> str:
-    """``(0.0, 1.0, "(]")`` -> ``"(0, 1]"``; a bound naming a parameter is printed as its name."""
-    low, high, closure = _interval(bounds)
-    low, high = (b if isinstance(b, str) else f"{b:g}" for b in (low, high))
-    return f"{closure[0]}{low}, {high}{closure[1]}"
-
-
-class OutOfValidityError(ValueError):
-    """A value lies outside a model's declared range of validity (pass extrapolate=True)."""
-
-    def __init__(self, model: str, variable: str, value: float, interval: str):
-        self.model, self.variable, self.value, self.interval = model, variable, value, interval
-        super().__init__(
-            f"model {model!r}: {variable} = {value:g} is outside its range of validity "
-            f"{variable} in {interval}; pass extrapolate=True to evaluate it anyway"
-        )
 
 
 @dataclass(frozen=True)
@@ -291,68 +226,7 @@ class ComparatorModel(ABC):
             return 0.0
         return float((low + high) / 2)
 
-
-class YieldSurfaceModel(ComparatorModel, abstract=True):
-    """A macroscopic yield surface phi(Sm, S; density) = 0 for axisymmetric stress states.
-
-    A subclass fills three hooks, all in units of sigma_y with compression negative:
-    ``yield_function`` (phi itself, < 0 inside), ``hydrostatic_sy`` (the magnitude P of the
-    hydrostatic yield point (Sm, S) = (-P, 0)) and ``deviatoric_sy`` (|S| on the surface at
-    Sm, NaN where the line Sm = const misses it). The base then predicts ``Py_sy(density)``,
-    ``yield_S_sy(Sm_sy; density)`` and the curves ``yield_surface(density)`` in (Sm, S) and
-    ``yield_surface_rz(density)`` in (Sr, Sz), with Sz = Sm + 2 S / 3 and Sr = Sm - S / 3
-    (inverting Sm = (2 Sr + Sz) / 3, S = Sz - Sr; DESIGN "The unit cell").
-    """
-
-    @abstractmethod
-    def yield_function(self, Sm_sy, S_sy, density, **params):
-        """phi(Sm, S; density): negative inside the surface, zero on it."""
-
-    @abstractmethod
-    def hydrostatic_sy(self, density, **params):
-        """P/sigma_y > 0 such that (Sm, S) = (-P, 0) is on the surface."""
-
-    @abstractmethod
-    def deviatoric_sy(self, Sm_sy, density, **params):
-        """|S|/sigma_y on the surface at Sm/sigma_y; NaN where there is no such point."""
-
-    @quantity("Py_sy(density)")
-    def _py_sy(self, density, **params):
-        return self.hydrostatic_sy(density, **params)
-
-    @quantity("yield_S_sy(Sm_sy; density)")
-    def _yield_s_sy(self, Sm_sy, *, density, **params):
-        return self.deviatoric_sy(Sm_sy, np.asarray(density, float), **params)
-
-    @quantity("yield_surface(density)", curve=("Sm_sy", "S_sy"))
-    def _yield_surface(self, density, *, n: int = 201, **params):
-        """The compressive half Sm <= 0, from (0, +S0) through the hydrostatic point (-P, 0)
-        to (0, -S0). Points follow Sm = -P cos(theta), theta in [-pi/2, pi/2], so they gather
-        near the hydrostatic point where a smooth surface turns fastest. S > 0 above the
-        hydrostatic point means Sz less compressive than Sr. NaN where P is infinite.
-        """
-        density = np.asarray(density, float)[..., None]  # (..., 1) against theta (n,)
-        pressure = self.hydrostatic_sy(density, **params)
-        theta = np.linspace(-np.pi / 2, np.pi / 2, int(n))
-        cos = np.cos(theta)
-        cos[[0, -1]] = 0.0  # exact Sm = 0 at both ends
-        with np.errstate(invalid="ignore"):
-            sm = np.where(np.isfinite(pressure), -pressure * cos, np.nan)
-            s = -np.sign(theta) * self.deviatoric_sy(sm, density, **params)
-        return sm, s
-
-    @quantity("yield_surface_rz(density)", curve=("Sr_sy", "Sz_sy"))
-    def _yield_surface_rz(self, density, *, n: int = 201, **params):
-        sm, s = self._yield_surface(density, n=n, **params)
-        return sm - s / 3.0, sm + 2.0 * s / 3.0
-
-    def sample(self, quantity: str) -> tuple[float, dict[str, float]]:
-        """For ``yield_S_sy`` the default Sm = 0 is replaced by half the hydrostatic pressure."""
-        x, keywords = super().sample(quantity)
-        if quantity.startswith("yield_S_sy("):
-            params = dict(self.parameters)
-            x = -0.5 * float(self.hydrostatic_sy(keywords["density"], **params))
-        return x, keywords
-
-
 MODELS = Registry("powdercompact.models", ComparatorModel)
+
+# YieldSurfaceModel subclasses ComparatorModel, so it is imported once the base above exists.
+from powdercompact.models.yieldsurface import YieldSurfaceModel as YieldSurfaceModel  # noqa: E402

@@ -1,0 +1,66 @@
+"""What a run reports besides its rows: VTK output, stage labels and spans, run.json."""
+
+from __future__ import annotations
+
+import inspect
+import time
+
+
+def wants_vtk(scene) -> bool:
+    out = scene.output
+    return out.vtk_every > 0 or bool(out.vtk_at_Ez) or bool(out.vtk_at_density)
+
+
+def _vtk_observer(scene, directory, resume):
+    from powdercompact.observers.vtk import VtkObserver
+
+    o = scene.output
+    kwargs = dict(every=o.vtk_every, at_Ez=tuple(o.vtk_at_Ez), at_density=tuple(o.vtk_at_density),
+                  revolve=o.revolve, fields=tuple(o.fields))
+    if resume and "resume" in inspect.signature(VtkObserver).parameters:
+        kwargs["resume"] = True
+    return VtkObserver(directory, **kwargs)
+
+
+def _label(stage) -> str:
+    what = f"proportional psi = {stage.psi_pi:g} pi" if stage.kind == "proportional" else stage.kind
+    stop = stage.stop
+    return what + (f" to {stop[0][3:]} = {stop[1]:g}" if stop else " to zero load")
+
+
+def _span(driver, path, stop):
+    """The control length of a strain-driven stage (None for an unload)."""
+    if path.force_controlled:
+        return None
+    m = driver.last.measures if driver.last is not None else {"Er": 0.0, "Ez": 0.0}
+    try:
+        return float(abs(stop.t_end(path, (float(m["Er"]), float(m["Ez"])))))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return None
+
+
+def _info(status, t0, driver, increments, extra) -> dict:
+    return {"status": status, "wall_time_s": time.perf_counter() - t0,
+            "increments": int(increments),
+            "iterations": int(driver.total_iterations) if driver else 0,
+            "cutbacks": int(driver.cutbacks) if driver else 0, **extra}
+
+
+def _write_info(out, scene_dict, status, t0, driver, extra, increments=0):
+    from powdercompact.io.runinfo import write_run_json
+
+    write_run_json(out / "run.json", scene_dict, status=status,
+                   wall_time_s=time.perf_counter() - t0, increments=increments,
+                   iterations=driver.total_iterations if driver else 0,
+                   cutbacks=driver.cutbacks if driver else 0,
+                   versions=_extra_versions(), extra=extra)
+
+
+def _extra_versions() -> dict[str, str]:
+    out = {}
+    for name in ("meshio", "pydantic", "tqdm"):
+        try:
+            out[name] = __import__(name).__version__
+        except (ImportError, AttributeError):
+            pass
+    return out
