@@ -40,17 +40,18 @@ from powdercompact.runner.execute import MODEL_TABLES, _run, log, resume, run_sc
 from powdercompact.runner.history import History
 from powdercompact.runner.report import (
     _extra_versions,
-    _info,
-    _label,
-    _span,
-    _vtk_observer,
-    _write_info,
+    run_info,
+    stage_label,
+    stage_span,
+    vtk_observer,
     wants_vtk,
+    write_info,
 )
 
 __all__ = [
     "MODEL_TABLES", "SURFACE_SETS", "History", "ModelBuildError", "_extra_versions", "_file_mesh",
-    "_info", "_label", "_rectangle_mesh", "_run", "_span", "_vtk_observer", "_with_surface",
-    "_write_info", "build_material", "build_mesh", "build_model", "build_stage", "build_stages",
+    "run_info", "stage_label", "_rectangle_mesh", "_run", "stage_span", "vtk_observer",
+    "_with_surface",
+    "write_info", "build_material", "build_mesh", "build_model", "build_stage", "build_stages",
     "log", "resume", "run_scene", "solver_options", "wants_vtk",
 ]

@@ -19,7 +19,14 @@ from powdercompact.observers.history import HistoryObserver, history_columns
 from powdercompact.observers.progress import Progress
 from powdercompact.runner.build import build_model, build_stage, solver_options
 from powdercompact.runner.history import History
-from powdercompact.runner.report import _info, _label, _span, _vtk_observer, _write_info, wants_vtk
+from powdercompact.runner.report import (
+    run_info,
+    stage_label,
+    stage_span,
+    vtk_observer,
+    wants_vtk,
+    write_info,
+)
 
 log = logging.getLogger("powdercompact.run")
 
@@ -80,12 +87,12 @@ def _run(scene, model, numbered, out_dir, progress, checkpoint) -> History:
         restore(driver, checkpoint)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        _write_info(out, scene_dict, "running", t0, None, extra)
+        write_info(out, scene_dict, "running", t0, None, extra)
     history = HistoryObserver(
         columns, out / "history.csv" if out is not None and scene.output.history else None)
     vtk = None
     if out is not None and wants_vtk(scene):
-        vtk = _vtk_observer(scene, out / "vtk", resume=checkpoint is not None)
+        vtk = vtk_observer(scene, out / "vtk", resume=checkpoint is not None)
     driver.observers.extend(o for o in (history, vtk, reporter) if o is not None)
     ckpt = (CheckpointWriter(out, scene_dict)
             if out is not None and scene.output.checkpoint else None)
@@ -94,8 +101,8 @@ def _run(scene, model, numbered, out_dir, progress, checkpoint) -> History:
     try:
         for number, stage in numbered:
             path, stop = build_stage(stage)
-            reporter.start_stage(number, numbered[-1][0], _label(stage), _span(driver, path, stop),
-                                 driver)
+            reporter.start_stage(number, numbered[-1][0], stage_label(stage),
+                                 stage_span(driver, path, stop), driver)
             try:
                 driver.run(path, stop)
             except BaseException:
@@ -121,9 +128,9 @@ def _run(scene, model, numbered, out_dir, progress, checkpoint) -> History:
         if error is not None:
             extra["message"] = str(error) or type(error).__name__
         result = History(history.arrays(), np.array(history.stages, dtype=np.int64),
-                         _info(status, t0, driver, len(history), extra), out)
+                         run_info(status, t0, driver, len(history), extra), out)
         if out is not None:
-            _write_info(out, scene_dict, status, t0, driver, extra, increments=len(history))
+            write_info(out, scene_dict, status, t0, driver, extra, increments=len(history))
         if error is not None:
             try:
                 error.history = result

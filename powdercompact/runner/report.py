@@ -11,7 +11,7 @@ def wants_vtk(scene) -> bool:
     return out.vtk_every > 0 or bool(out.vtk_at_Ez) or bool(out.vtk_at_density)
 
 
-def _vtk_observer(scene, directory, resume):
+def vtk_observer(scene, directory, resume):
     from powdercompact.observers.vtk import VtkObserver
 
     o = scene.output
@@ -22,13 +22,13 @@ def _vtk_observer(scene, directory, resume):
     return VtkObserver(directory, **kwargs)
 
 
-def _label(stage) -> str:
+def stage_label(stage) -> str:
     what = f"proportional psi = {stage.psi_pi:g} pi" if stage.kind == "proportional" else stage.kind
     stop = stage.stop
     return what + (f" to {stop[0][3:]} = {stop[1]:g}" if stop else " to zero load")
 
 
-def _span(driver, path, stop):
+def stage_span(driver, path, stop):
     """The control length of a strain-driven stage (None for an unload)."""
     if path.force_controlled:
         return None
@@ -39,14 +39,14 @@ def _span(driver, path, stop):
         return None
 
 
-def _info(status, t0, driver, increments, extra) -> dict:
+def run_info(status, t0, driver, increments, extra) -> dict:
     return {"status": status, "wall_time_s": time.perf_counter() - t0,
             "increments": int(increments),
             "iterations": int(driver.total_iterations) if driver else 0,
             "cutbacks": int(driver.cutbacks) if driver else 0, **extra}
 
 
-def _write_info(out, scene_dict, status, t0, driver, extra, increments=0):
+def write_info(out, scene_dict, status, t0, driver, extra, increments=0):
     from powdercompact.io.runinfo import write_run_json
 
     write_run_json(out / "run.json", scene_dict, status=status,
