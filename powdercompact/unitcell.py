@@ -6,7 +6,15 @@ the paper plots them; strains Ez = ln(H/R0), Er = ln(R/R0) are negative in compr
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+
+def density_at(Er: float, Ez: float) -> float:
+    """Relative density of the sphere's cell at strains (Er, Ez): (2/3) exp(-(2 Er + Ez)),
+    eq. 1 with eqs. 4 and 5 (R = R0 e^Er, H = R0 e^Ez)."""
+    return (2.0 / 3.0) * math.exp(-(2.0 * Er + Ez))
 
 
 def contact_extent(coord, gap, active_mask):

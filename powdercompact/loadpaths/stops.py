@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from powdercompact.unitcell import density_at
+
 
 @dataclass
 class StopRule:
@@ -38,9 +40,8 @@ class StopRule:
         if self.quantity == "Er" and dEr != 0:
             return (self.target - start[0]) / dEr
         if self.quantity == "density" and set(path.walls) == {"top", "lateral"}:
-            # density = (2/3) exp(-(2 Er + Ez)) (eq. 1 with eqs. 4, 5)
-            d0 = np.log(1.5 * self.target) + 2 * start[0] + start[1]
-            return d0 / -(2 * dEr + dEz)
+            # ln(density) falls by (2 dEr + dEz) per unit t along the path
+            return np.log(self.target / density_at(*start)) / -(2 * dEr + dEz)
         return t_max
 
 

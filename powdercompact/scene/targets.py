@@ -1,7 +1,5 @@
-"""Stage targets no run could reach, found from the unit-cell kinematics alone.
-
-density = (2/3) exp(-(2 Er + Ez)) (DESIGN, "The unit cell").
-"""
+"""Stage targets no run could reach, found from the unit-cell kinematics alone
+(unitcell.density_at: density = (2/3) exp(-(2 Er + Ez)), DESIGN "The unit cell")."""
 
 from __future__ import annotations
 
@@ -9,6 +7,7 @@ import math
 
 from powdercompact.scene.base import INITIAL_DENSITY
 from powdercompact.scene.stages import Stage
+from powdercompact.unitcell import density_at
 
 
 class _Path:
@@ -58,7 +57,7 @@ class _Path:
             return [f"{where}: impossible target {target!r}: this {stage.kind} stage reaches full "
                     f"density (1) at {key[3:]} = {limit:.4g}; the target must be above that"]
         self.Er, self.Ez = self.Er + length * c, self.Ez + length * s
-        self.density = INITIAL_DENSITY * math.exp(-(2 * self.Er + self.Ez))
+        self.density = density_at(self.Er, self.Ez)
         self.exact = True
         return []
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import copy
 import math
 
+from powdercompact.unitcell import density_at
+
 _STRAIN_KEYS = ("to_Ez", "to_Er")
 _PROPORTIONAL_PSI = {"isostatic": 1.25, "closed_die": 1.5}
 
@@ -37,7 +39,7 @@ def resolve_relative(scene: dict, start: dict) -> dict:
     c, s = math.cos(psi_pi * math.pi), math.sin(psi_pi * math.pi)
     length = delta / (c if key == "to_Er" else s)
     del stage[key]
-    stage["to_density"] = (2.0 / 3.0) * math.exp(-(2 * Er0 + Ez0) - (2 * c + s) * length)
+    stage["to_density"] = density_at(Er0 + c * length, Ez0 + s * length)
     return scene
 
 
