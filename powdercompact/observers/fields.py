@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from powdercompact.elements import get_family
 from powdercompact.materials.base import equivalent_plastic_strain
 
 I3 = np.eye(3)
@@ -30,7 +31,6 @@ CELL_FIELDS = ("stress", "von_mises", "pressure", "eff_plastic_strain")
 POINT_FIELDS = ("displacement", "contact_status", "contact_pressure")
 FIELDS = POINT_FIELDS + CELL_FIELDS
 STATUS_CODE = {"z": 1, "r": 2}  # contact_status: 0 free, 1 top (z) wall, 2 lateral (r), 3 both
-GAUSS3 = (np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)]), np.array([5.0, 8.0, 5.0]) / 9.0)
 
 
 # -- stresses -------------------------------------------------------------------------------------
@@ -122,20 +122,6 @@ def surface_edges(model) -> np.ndarray:
     return np.stack([surface[:-1], surface[1:]], axis=1)
 
 
-def _edge_shape(k: int, xi: np.ndarray) -> np.ndarray:
-    """(g, k) shape functions on xi in [-1, 1] for node order (start, end[, mid])."""
-    if k == 2:
-        return np.stack([(1 - xi) / 2, (1 + xi) / 2], axis=1)
-    return np.stack([xi * (xi - 1) / 2, xi * (xi + 1) / 2, 1 - xi**2], axis=1)
-
-
-def _edge_dshape(k: int, xi: np.ndarray) -> np.ndarray:
-    """(g, k) derivatives d/dxi of :func:`_edge_shape`."""
-    if k == 2:
-        return np.tile([-0.5, 0.5], (len(xi), 1))
-    return np.stack([xi - 0.5, xi + 0.5, -2 * xi], axis=1)
-
-
 def tributary_areas(model, x: np.ndarray, wall) -> np.ndarray:
     """(n,) area of the wall that each surface node carries, in the configuration ``x`` (n, 2).
 
@@ -148,9 +134,9 @@ def tributary_areas(model, x: np.ndarray, wall) -> np.ndarray:
     all nodes sum to the exact projected area (pi r_max^2 for the top wall). Non-surface nodes: 0.
     """
     edges = surface_edges(model)  # (m, k)
-    k = edges.shape[1]
-    xi, w = GAUSS3  # exact: N (deg 2) * r (deg 2) * dt/dxi (deg 1) = 5
-    N, dN = _edge_shape(k, xi), _edge_dshape(k, xi)  # (g, k)
+    line = get_family(model.mesh.element).edge  # the sympy-derived L2/L3 edge functions
+    xi, w = line.quadrature(3)  # exact: N (deg 2) * r (deg 2) * dt/dxi (deg 1) = 5
+    N, dN = line.shape(xi), line.dshape(xi)  # (g, k)
     t = x[edges, 1 - wall.component]  # (m, k) coordinate along the wall
     dt = np.abs(t @ dN.T)  # (m, g)
     rho = 2 * np.pi * (x[edges, 0] @ N.T) if model.section == "axisymmetric" else 1.0
