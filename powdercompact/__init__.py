@@ -3,7 +3,8 @@
 - ``powdercompact.run(scene, out_dir=None)`` runs a scene (``powdercompact.scene.load_scene``)
   and returns its History; ``powdercompact.resume(...)`` continues from a checkpoint.
 - ``powdercompact.scene``: scenes and their validation (docs/scene.md).
-- ``powdercompact.studies``: many runs, parameter sweeps, yield surfaces, the paper.
+- ``powdercompact.studies``: many runs, parameter sweeps, yield surfaces, isodensity curves;
+  ``powdercompact.paper``: the reproduction of the paper on top of them.
 
 Array conventions used throughout (see docs/architecture.md):
   e element, q quadrature point, a/b local node, d/f displacement component,

@@ -210,7 +210,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_models(args: argparse.Namespace) -> int:
-    from powdercompact.models.listing import models_table
+    from powdercompact.comparators.listing import models_table
 
     print(models_table(), end="")
     return 0
@@ -244,8 +244,8 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_fig5(args: argparse.Namespace) -> int:
     _not_a_file(args.out)
     from powdercompact.io.outdir import hold
+    from powdercompact.paper.fig5 import fig5
     from powdercompact.signals import stop_on_signals
-    from powdercompact.studies.fig5 import fig5
 
     with stop_on_signals(), hold(args.out):
         for png in fig5(args.out, quick=args.quick):
@@ -310,8 +310,8 @@ def cmd_paper(args: argparse.Namespace) -> int:
     """The paper's study into --out (locked); its finished runs are reused unless --fresh."""
     _not_a_file(args.out)
     from powdercompact.io.outdir import hold
+    from powdercompact.paper.reproduce import run_paper
     from powdercompact.signals import stop_on_signals
-    from powdercompact.studies.paper import run_paper
 
     with stop_on_signals(), hold(args.out):
         run_paper(args.out, quick=args.quick, fresh=args.fresh, scheduler=args.scheduler)

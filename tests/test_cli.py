@@ -135,10 +135,10 @@ def test_render_of_a_missing_directory_exits_2(tmp_path, capsys):
 
 
 def test_paper_passes_its_options(tmp_path, monkeypatch):
-    module = types.ModuleType("powdercompact.studies.paper")
+    module = types.ModuleType("powdercompact.paper.reproduce")
     seen = {}
     module.run_paper = lambda out, **kw: seen.update(out=out, **kw)
-    monkeypatch.setitem(sys.modules, "powdercompact.studies.paper", module)
+    monkeypatch.setitem(sys.modules, "powdercompact.paper.reproduce", module)
     argv = ["paper", "--out", str(tmp_path), "--quick", "--scheduler", "tcp://10.0.0.5:8786"]
     assert main(argv) == 0
     assert seen == {"out": tmp_path, "quick": True, "fresh": False,

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from powdercompact.models import (
+from powdercompact.comparators import (
     MODELS,
     ComparatorModel,
     OutOfValidityError,
@@ -107,7 +107,8 @@ def test_hand_checked_point(name, q, x, kw, expected):
 
 def test_every_builtin_quantity_has_a_hand_checked_point():
     """Meta-test: a registered built-in model, or a new quantity of one, needs an entry above."""
-    builtins = {n: c for n, c in MODELS.items() if c.__module__.startswith("powdercompact_models.")}
+    builtins = {n: c for n, c in MODELS.items()
+                if c.__module__.startswith("powdercompact_comparators.")}
     assert BUILTIN <= set(builtins), "a built-in entry point failed to load"
     missing = [(n, q) for n, c in builtins.items() for q in c.predicts
                if q not in {e[0] for e in HAND_CHECKED.get(n, [])}]
@@ -346,7 +347,8 @@ def install(tmp_path, monkeypatch):
         info = tmp_path / f"{dist}-0.1.0.dist-info"
         info.mkdir()
         (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1.0\n")
-        (info / "entry_points.txt").write_text("[powdercompact.models]\n" + "\n".join(lines) + "\n")
+        group = "[powdercompact.comparators]\n"
+        (info / "entry_points.txt").write_text(group + "\n".join(lines) + "\n")
         if source is not None:
             monkeypatch.syspath_prepend(str(source))
 

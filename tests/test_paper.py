@@ -13,10 +13,10 @@ import math
 import numpy as np
 import pytest
 
-from powdercompact.models import MODELS
-from powdercompact.studies import figures as F
-from powdercompact.studies import paper
-from powdercompact.studies.report import pz_minimum, validation_rows, write_report
+from powdercompact.comparators import MODELS
+from powdercompact.paper import figures as F
+from powdercompact.paper import reproduce as paper
+from powdercompact.paper.report import pz_minimum, validation_rows, write_report
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -241,7 +241,7 @@ def test_corner_span_does_not_wrap_across_180_degrees():
     """Normals at 175, -175 and 179 degrees span 10 degrees (not 350)."""
     from types import SimpleNamespace
 
-    from powdercompact.studies.report import corner_span
+    from powdercompact.paper.report import corner_span
 
     ang = np.radians([175.0, -175.0, 179.0])
     s = SimpleNamespace(loading=(1.0, 1.0), normals=np.c_[np.cos(ang), np.sin(ang)],

@@ -13,11 +13,11 @@ import json
 
 import pytest
 
-from powdercompact.studies import figures as F
-from powdercompact.studies import paper
-from powdercompact.studies.report import full_reference as R
-from powdercompact.studies.report import write_report
-from powdercompact.studies.report.common import _row
+from powdercompact.paper import figures as F
+from powdercompact.paper import reproduce as paper
+from powdercompact.paper.report import full_reference as R
+from powdercompact.paper.report import write_report
+from powdercompact.paper.report.common import _row
 
 
 def _rows():
@@ -97,7 +97,7 @@ def test_the_package_holds_a_full_run_table_for_every_number():
     """Every row the checks make has an entry in the stored full run (level 3)."""
     table = R.load_full_values()
     assert table is not None and table["mode"] == "full" and table["mesh_level"] == 3
-    from powdercompact.studies.report import validation_rows
+    from powdercompact.paper.report import validation_rows
 
     names = {r["quantity"] for r in validation_rows({}, {})}
     assert names == set(table["rows"])

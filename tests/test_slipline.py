@@ -20,8 +20,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import i0
 
-from powdercompact.studies import figures as F
-from powdercompact.studies import slipline as S
+from powdercompact.paper import figures as F
+from powdercompact.paper import slipline as S
 
 PRANDTL_SY = (1 + math.pi / 2) * 2 / math.sqrt(3)  # 2.96850 sigma_y
 

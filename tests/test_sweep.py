@@ -190,7 +190,7 @@ def test_value_at_lands_on_rows_and_interpolates_between():
 def test_the_studies_api_is_discoverable():
     names = dir(powdercompact.studies)
     for name in ("sweep", "Sweep", "RunSpec", "run_many", "load_history", "results_table",
-                 "probe_specs", "yield_surface", "path_specs", "run_paper"):
+                 "probe_specs", "yield_surface", "path_specs"):
         assert name in names and getattr(powdercompact.studies, name).__doc__
     assert "sweep" in powdercompact.studies.__doc__ and "run_many" in powdercompact.studies.__doc__
     assert callable(powdercompact.studies.sweep)  # the function, not the module

@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 import powdercompact
+from powdercompact.paper.report import pz_minimum
 from powdercompact.scene import Scene, load_scene
-from powdercompact.studies.report import pz_minimum
 
 SCENES = Path(__file__).parents[1] / "examples" / "scenes"
 

@@ -87,7 +87,7 @@ def test_compare_reads_numbers_and_flags_a_moved_one():
 
 @pytest.mark.slow
 def test_full_report_reproduces_docs_validation(tmp_path):
-    from powdercompact.studies import paper
+    from powdercompact.paper import reproduce as paper
 
     report = paper.run_paper(tmp_path / "paper", quick=False)
     problems = compare(numbers_table(DOC.read_text()), numbers_table(report.read_text()))

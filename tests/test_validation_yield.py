@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 import powdercompact
+from powdercompact.paper.figures import as_surface
+from powdercompact.paper.report import _corner, _inside, _plateaus
 from powdercompact.scene import Scene, load_scene
-from powdercompact.studies.figures import as_surface
 from powdercompact.studies.probing import DIRECTIONS, probe_specs, yield_surface
-from powdercompact.studies.report import _corner, _inside, _plateaus
 from powdercompact.studies.runs import run_many
 
 SCENES = Path(__file__).parents[1] / "examples" / "scenes"

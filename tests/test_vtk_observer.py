@@ -275,7 +275,7 @@ def test_render_of_a_frame_is_a_nonblank_png(offscreen, run, tmp_path):
 
 
 def test_fig5_quick_writes_three_pictures_and_the_frames(offscreen, tmp_path):
-    from powdercompact.studies.fig5 import QUICK_EZ, fig5
+    from powdercompact.paper.fig5 import QUICK_EZ, fig5
 
     pngs = fig5(tmp_path, quick=True)
     assert [p.name for p in pngs] == ["fig5a.png", "fig5b.png", "fig5c.png"]

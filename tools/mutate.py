@@ -202,8 +202,8 @@ def _env(copy: Path) -> dict:
 
 
 def _check_imports(copy: Path, env: dict) -> None:
-    code = ("import powdercompact, powdercompact_models; "
-            "print(powdercompact.__file__); print(powdercompact_models.__file__)")
+    code = ("import powdercompact, powdercompact_comparators; "
+            "print(powdercompact.__file__); print(powdercompact_comparators.__file__)")
     out = subprocess.run([sys.executable, "-c", code], cwd=copy, env=env, check=True,
                          capture_output=True, text=True).stdout.split()
     for f in out:

@@ -18,9 +18,8 @@ Yield surfaces (paper, section 4.4)
     history in :mod:`powdercompact.studies.yield_point`.
 Isodensity curves (section 4.3.2)
     :func:`path_specs` and the loci in :mod:`powdercompact.studies.isodensity`.
-The paper
-    :func:`run_paper` (every figure and number); the Fig. 5 pictures in
-    :mod:`powdercompact.studies.fig5`.
+The paper's own runs, figures and report live apart, in :mod:`powdercompact.paper`, built on
+this API.
 
 Example: the uniaxial response for three yield strains, pz against the wall approach::
 
@@ -43,7 +42,7 @@ _EXPORTS = {
     "results_table": "sweeps", "plot_runs": "sweeps", "value_at": "sweeps",
     "parse_set": "sweeps",
     "probe_specs": "probing", "precompact_spec": "probing", "yield_surface": "probing",
-    "YieldSurface": "probing", "path_specs": "isodensity", "run_paper": "paper",
+    "YieldSurface": "probing", "path_specs": "isodensity",
 }
 __all__ = sorted(_EXPORTS)
 

@@ -160,7 +160,7 @@ def test_quadratic_mixed_elements_under_finite_strain_contact(element, pressure,
     """Uniaxial finite strain to Ez = -0.1 on level 1: pz/sigma_y (running median of 5) at the
     end against level 4 Q4/P0, 2.009 (docs/performance.md). Measured with this version: Q9/P1
     2.021 (0.6 %), T6/P0 1.832 (8.8 %: first-order pressure on 2 triangles per quad cell)."""
-    from powdercompact.studies.report.common import _median5
+    from powdercompact.paper.report.common import _median5
 
     h = run([{"kind": "uniaxial", "to_Ez": -0.1}],
             mesh={"level": 1, "element": element, "pressure": pressure})

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from powdercompact.studies.figures import PLANE_STRAIN_PZ
-from powdercompact.studies.report.common import EARLY, _at, _no_data, _row
+from powdercompact.paper.figures import PLANE_STRAIN_PZ
+from powdercompact.paper.report.common import EARLY, _at, _no_data, _row
 
 # -- uniaxial (sec. 4.1) ---------------------------------------------------------------------------
 

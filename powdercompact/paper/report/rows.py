@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from powdercompact.studies.figures import as_surface, columns
-from powdercompact.studies.report.densification import _areas, _helle, _iso_vs_cd
-from powdercompact.studies.report.minima import _minima
-from powdercompact.studies.report.uniaxial import _plane_strain, _uniaxial
-from powdercompact.studies.report.yield_surfaces import _corner, _inside, _plateaus
+from powdercompact.paper.figures import as_surface, columns
+from powdercompact.paper.report.densification import _areas, _helle, _iso_vs_cd
+from powdercompact.paper.report.minima import _minima
+from powdercompact.paper.report.uniaxial import _plane_strain, _uniaxial
+from powdercompact.paper.report.yield_surfaces import _corner, _inside, _plateaus
 
 
 def validation_rows(histories, surfaces) -> list[dict]:

@@ -31,10 +31,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from powdercompact.models.quantities import QUANTITIES as QUANTITIES
-from powdercompact.models.quantities import parse_quantity
-from powdercompact.models.quantities import quantity as quantity
-from powdercompact.models.validity import OutOfValidityError, _interval, format_interval
+from powdercompact.comparators.quantities import QUANTITIES as QUANTITIES
+from powdercompact.comparators.quantities import parse_quantity
+from powdercompact.comparators.quantities import quantity as quantity
+from powdercompact.comparators.validity import OutOfValidityError, _interval, format_interval
 from powdercompact.registry import Registry
 
 
@@ -226,7 +226,7 @@ class ComparatorModel(ABC):
             return 0.0
         return float((low + high) / 2)
 
-MODELS = Registry("powdercompact.models", ComparatorModel)
+MODELS = Registry("powdercompact.comparators", ComparatorModel)
 
 # YieldSurfaceModel subclasses ComparatorModel, so it is imported once the base above exists.
-from powdercompact.models.yieldsurface import YieldSurfaceModel as YieldSurfaceModel  # noqa: E402
+from powdercompact.comparators.yieldsurface import YieldSurfaceModel as YieldSurfaceModel  # noqa: E402

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.models import YieldSurfaceModel
+from powdercompact.comparators import YieldSurfaceModel
 
 
 class Gurson(YieldSurfaceModel):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from powdercompact.studies.report.common import EARLY, _no_data, _row, pz_minimum
+from powdercompact.paper.report.common import EARLY, _no_data, _row, pz_minimum
 
 # -- isostatic and closed die (sec. 4.2, 4.3) ---------------------------------------------------
 

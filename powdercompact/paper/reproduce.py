@@ -32,11 +32,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
 
-from powdercompact.studies import figures as F
-from powdercompact.studies.report import full_reference as R
-from powdercompact.studies.report import validation_rows, write_report
+from powdercompact.paper import figures as F
+from powdercompact.paper.report import full_reference as R
+from powdercompact.paper.report import validation_rows, write_report
 
-log = logging.getLogger("powdercompact.studies.paper")
+log = logging.getLogger("powdercompact.paper.reproduce")
 
 # Mesh level of a full reproduction: level 3 is the "full" mesh for now (1-5 min a path on two
 # cores); the lead may raise it once the convergence study says which level the numbers need.
@@ -221,7 +221,7 @@ def _isodensity(A, histories, g: Groups, p: Plan) -> dict:
 
 
 def _models() -> dict:
-    from powdercompact.models import MODELS
+    from powdercompact.comparators import MODELS
 
     names = MODELS.names()
     return {n: MODELS.get(n)() for n in ("laptev", "helle", "fleck", "gurson") if n in names}
@@ -259,7 +259,7 @@ def make_figures(directory: Path, roles: dict, paths: dict, surfaces: dict, iso:
 
 
 def _fig5(out: Path, p: Plan) -> list[F.FigureResult]:
-    from powdercompact.studies.fig5 import fig5
+    from powdercompact.paper.fig5 import fig5
 
     captions = ("Shape of the particle's section at several Ez, uniaxial compression.",
                 "Effective plastic strain, uniaxial compression, Ez = -0.025.",

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open, atomic_path
-from powdercompact.studies.figures.common import CSV_COLUMNS, Curve, FigureResult
+from powdercompact.paper.figures.common import CSV_COLUMNS, Curve, FigureResult
 
 # -- drawing -------------------------------------------------------------------------------------
 

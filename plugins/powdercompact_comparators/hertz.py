@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.models import ComparatorModel, quantity
+from powdercompact.comparators import ComparatorModel, quantity
 
 
 class Hertz(ComparatorModel):

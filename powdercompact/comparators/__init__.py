@@ -1,10 +1,10 @@
 """Comparator models: closed-form predictions laid beside the finite-element results.
 
-``MODELS`` is the registry (entry-point group ``powdercompact.models``); ``models_table`` and
+``MODELS`` is the registry (entry-point group ``powdercompact.comparators``); ``models_table`` and
 ``plot_models`` list and overlay whatever is installed.
 """
 
-from powdercompact.models.base import (
+from powdercompact.comparators.base import (
     MODELS,
     QUANTITIES,
     ComparatorModel,
@@ -14,7 +14,7 @@ from powdercompact.models.base import (
     parse_quantity,
     quantity,
 )
-from powdercompact.models.listing import models_table, plot_models
+from powdercompact.comparators.listing import models_table, plot_models
 
 __all__ = [
     "MODELS",

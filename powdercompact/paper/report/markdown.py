@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open
-from powdercompact.studies.report.full_reference import compare, largest_relative
+from powdercompact.paper.report.full_reference import compare, largest_relative
 
 # -- the report ------------------------------------------------------------------------------------
 
@@ -84,7 +84,7 @@ def _what(rows, info, reference) -> list[str]:
             f"{info.get('wall_time_s', 0):.0f} s.")
     if not quick:
         return [what, "", "These numbers are the reference a quick run is compared with; this "
-                "run stored them in the package (powdercompact/studies/report/"
+                "run stored them in the package (powdercompact/paper/report/"
                 "full_values.json).", ""]
     lines = [what, ""]
     if reference is None:

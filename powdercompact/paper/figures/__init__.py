@@ -21,7 +21,7 @@ Units: lengths over R0, stresses over sigma_y, areas over A0 = 4 pi R0^2.
 
 from __future__ import annotations
 
-from powdercompact.studies.figures.common import (
+from powdercompact.paper.figures.common import (
     CSV_COLUMNS,
     DENSITY_0,
     PLANE_STRAIN_PZ,
@@ -33,21 +33,21 @@ from powdercompact.studies.figures.common import (
     columns,
     signed,
 )
-from powdercompact.studies.figures.common import _first_attr as _first_attr
-from powdercompact.studies.figures.densification import _two_paths as _two_paths
-from powdercompact.studies.figures.densification import fig7, fig8a, fig8b
-from powdercompact.studies.figures.drawing import _hline as _hline
-from powdercompact.studies.figures.drawing import _need as _need
-from powdercompact.studies.figures.drawing import _new_axes as _new_axes
-from powdercompact.studies.figures.drawing import _title as _title
-from powdercompact.studies.figures.drawing import _write_csv as _write_csv
-from powdercompact.studies.figures.drawing import draw
-from powdercompact.studies.figures.paths import _paths_figure as _paths_figure
-from powdercompact.studies.figures.paths import fig10a, fig10b, fig11a, fig11b, fig12
-from powdercompact.studies.figures.uniaxial import fig4a, fig4b, fig6a_cylinder, fig6a_sphere, fig6b
-from powdercompact.studies.figures.yield_surfaces import _surface_curves as _surface_curves
-from powdercompact.studies.figures.yield_surfaces import _surface_figure as _surface_figure
-from powdercompact.studies.figures.yield_surfaces import fig14, fig15, fig16, model_curves
+from powdercompact.paper.figures.common import _first_attr as _first_attr
+from powdercompact.paper.figures.densification import _two_paths as _two_paths
+from powdercompact.paper.figures.densification import fig7, fig8a, fig8b
+from powdercompact.paper.figures.drawing import _hline as _hline
+from powdercompact.paper.figures.drawing import _need as _need
+from powdercompact.paper.figures.drawing import _new_axes as _new_axes
+from powdercompact.paper.figures.drawing import _title as _title
+from powdercompact.paper.figures.drawing import _write_csv as _write_csv
+from powdercompact.paper.figures.drawing import draw
+from powdercompact.paper.figures.paths import _paths_figure as _paths_figure
+from powdercompact.paper.figures.paths import fig10a, fig10b, fig11a, fig11b, fig12
+from powdercompact.paper.figures.uniaxial import fig4a, fig4b, fig6a_cylinder, fig6a_sphere, fig6b
+from powdercompact.paper.figures.yield_surfaces import _surface_curves as _surface_curves
+from powdercompact.paper.figures.yield_surfaces import _surface_figure as _surface_figure
+from powdercompact.paper.figures.yield_surfaces import fig14, fig15, fig16, model_curves
 
 __all__ = [
     "CSV_COLUMNS", "DENSITY_0", "PLANE_STRAIN_PZ", "SIGNED_NOTE", "Curve", "FigureResult",

@@ -10,7 +10,7 @@ import textwrap
 
 import numpy as np
 
-from powdercompact.models.base import MODELS, format_interval
+from powdercompact.comparators.base import MODELS, format_interval
 from powdercompact.registry import Registry
 
 _HEADERS = ("name", "title", "predicts", "validity", "reference")

@@ -6,8 +6,8 @@ from abc import abstractmethod
 
 import numpy as np
 
-from powdercompact.models.base import ComparatorModel
-from powdercompact.models.quantities import quantity
+from powdercompact.comparators.base import ComparatorModel
+from powdercompact.comparators.quantities import quantity
 
 
 class YieldSurfaceModel(ComparatorModel, abstract=True):

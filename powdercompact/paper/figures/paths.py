@@ -6,8 +6,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from powdercompact.studies.figures.common import SIGNED_NOTE, Curve, FigureResult, columns, signed
-from powdercompact.studies.figures.drawing import _need, draw
+from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, columns, signed
+from powdercompact.paper.figures.drawing import _need, draw
 
 # -- Figs. 10 and 11: proportional paths against Ez ----------------------------------------------
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.studies.figures import DENSITY_0
-from powdercompact.studies.report.common import _no_data, _row
+from powdercompact.paper.figures import DENSITY_0
+from powdercompact.paper.report.common import _no_data, _row
 
 
 def _helle(iso) -> list[dict]:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.studies.figures.common import DENSITY_0, Curve, FigureResult, columns
-from powdercompact.studies.figures.drawing import _need, draw
+from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns
+from powdercompact.paper.figures.drawing import _need, draw
 
 # -- Figs. 7 and 8: isostatic and closed die against density -------------------------------------
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open
 
-log = logging.getLogger("powdercompact.studies.report")
+log = logging.getLogger("powdercompact.paper.report")
 
 FULL_VALUES = Path(__file__).with_name("full_values.json")
 FORMAT = 1

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.models import YieldSurfaceModel
-from powdercompact_models.helle import helle_py_sy
+from powdercompact.comparators import YieldSurfaceModel
+from powdercompact_comparators.helle import helle_py_sy
 
 
 class Fleck(YieldSurfaceModel):

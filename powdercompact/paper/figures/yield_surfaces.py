@@ -6,8 +6,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from powdercompact.studies.figures.common import SIGNED_NOTE, Curve, FigureResult, SurfaceData
-from powdercompact.studies.figures.drawing import draw
+from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, SurfaceData
+from powdercompact.paper.figures.drawing import draw
 
 # -- Figs. 14-16: yield surfaces ----------------------------------------------------------------
 

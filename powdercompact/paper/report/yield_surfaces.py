@@ -7,8 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from powdercompact.studies.figures import DENSITY_0
-from powdercompact.studies.report.common import _no_data, _row
+from powdercompact.paper.figures import DENSITY_0
+from powdercompact.paper.report.common import _no_data, _row
 
 # -- yield surfaces (sec. 4.4) ---------------------------------------------------------------------
 
@@ -18,7 +18,7 @@ def _phi(model_fn: Callable, s, **kw) -> float:
 
 
 def _inside(surfaces) -> list[dict]:
-    from powdercompact.models import MODELS
+    from powdercompact.comparators import MODELS
 
     sec = "4.4"
     g, f = MODELS.get("gurson")(), MODELS.get("fleck")()

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.models import ComparatorModel, quantity
+from powdercompact.comparators import ComparatorModel, quantity
 
 
 def helle_py_sy(density, density_0):
