@@ -31,7 +31,7 @@ def read_history(path: Path) -> dict:
 
 def median5(y: np.ndarray) -> np.ndarray:
     """Running median of 5, as docs/performance.md and the paper report quote pz (the contact
-    grows node by node and pz has a saw-tooth of that period); studies.report.common."""
+    grows node by node and pz has a saw-tooth of that period); paper.report.common."""
     if len(y) < 5:
         return y
     pad = np.r_[y[0], y[0], y, y[-1], y[-1]]

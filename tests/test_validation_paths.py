@@ -6,7 +6,7 @@ throughout, closed die Ar < Az below density 0.8 and Ar > Az above. Bounds from 
 within 5 % at -Ez = 0.10 +- 0.03; 13 % within 4 points at -Ez = 0.30 +- 0.07; crossing at
 0.8 +- 0.03. Runs at the default mesh (level 3, Q4/P0, finite strain).
 
-The minimum is taken on the running median of 5 increments (studies.report.pz_minimum): the
+The minimum is taken on the running median of 5 increments (paper.report.pz_minimum): the
 node-by-node contact growth puts a saw-tooth on pz_bar (docs/theory.md, section 9). Where we
 disagree with the paper the test says so with a strict xfail (raises=AssertionError, so a crash
 still fails), so that it fails loudly if the disagreement ever goes away; docs/validation.md

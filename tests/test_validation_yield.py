@@ -8,7 +8,7 @@ within 3 %).
 
 Yield probing runs at level 2 to stay in the default test run (an isostatic precompact to
 density 0.8, unloaded, re-loaded along the paper's nine directions). The report's own checks
-(studies.report) judge the surfaces, so the tests and `powdercompact paper` agree.
+(paper.report) judge the surfaces, so the tests and `powdercompact paper` agree.
 """
 
 from pathlib import Path
