@@ -154,18 +154,16 @@ MUTATIONS = [
       (f"{CT}::test_unloading_leaves_no_macroscopic_stress_in_the_body",)),
     # --- material (powdercompact/materials) ---
     M("material.yield_tol_zero", "powdercompact/materials/j2_small.py",
-      "plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)\n    dgamma",
-      "plastic = phi_trial > 0\n    dgamma",
+      "plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)\n    # 3.",
+      "plastic = phi_trial > 0\n    # 3.",
       (f"{VP}::test_quadratic_convergence_in_plastic_compression",)),
     M("material.return_3G_as_2G", "powdercompact/materials/j2_small.py",
       "# 3. return_mapping\n    dgamma = phi_trial[plastic] / (3.0 * G + H)",
       "# 3. return_mapping\n    dgamma = phi_trial[plastic] / (2.0 * G + H)",
       (f"{MAT}test_plastic_step_ends_on_the_yield_surface",)),
     M("material.tangent_1_percent", "powdercompact/materials/j2_small.py",
-      "b[plastic] = 6.0 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))\n    N = "
-      "s_trial / np.where(plastic, np.sqrt(2.0 / 3.0) * q_trial, 1.0)[..., None, None]",
-      "b[plastic] = 6.06 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))\n    N = "
-      "s_trial / np.where(plastic, np.sqrt(2.0 / 3.0) * q_trial, 1.0)[..., None, None]",
+      "b[plastic] = 6.0 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))",
+      "b[plastic] = 6.06 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))",
       (f"{MAT}test_small_strain_tangent_matches_finite_differences",
        f"{MAT}test_finite_strain_tangent_matches_finite_differences")),
     M("material.no_hardening", "powdercompact/materials/j2_small.py",

@@ -26,21 +26,28 @@ class ReturnMap(NamedTuple):
 YIELD_TOL = 1e-10  # relative; the return leaves |q - sigma_y(alpha)| below this
 
 
-def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
-    """Box 7.3 over all points, the plastic ones picked by a mask.
+class ScalarReturn(NamedTuple):
+    """Steps 2-4 of Box 7.3 on q_trial alone: what the tensor and principal forms share."""
 
-    1. elastic_predictor: s_trial = 2G dev(eps_e_trial), q_trial = sqrt(3/2 s_trial : s_trial)
+    plastic: np.ndarray  # (...) bool mask of the points that yielded
+    dgamma: np.ndarray  # (n_plastic,) plastic multiplier at the plastic points
+    beta: np.ndarray  # (...) s = beta s_trial; 1 at elastic points
+    alpha: np.ndarray  # (...) accumulated equivalent plastic strain after the step
+    b: np.ndarray  # (...) coefficient of N (x) N in the tangent; 0 at elastic points
+    norm: np.ndarray  # (...) |s_trial| at plastic points, 1 elsewhere (N = s_trial / norm)
+
+
+def scalar_return(q_trial, alpha, G, H, sigma_y) -> ScalarReturn:
+    """Box 7.3, steps 2-4, for the von Mises trial stress q_trial.
+
     2. yield_check: phi_trial = q_trial - (sigma_y + H alpha); plastic where phi_trial exceeds
        YIELD_TOL sigma_y(alpha), so a converged point re-evaluated on its own yield surface is
        not flagged plastic or elastic at random by round-off
     3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening),
-       beta = 1 - 3G dgamma / q_trial, s = beta s_trial, alpha = alpha + dgamma
-    4. consistent_tangent: eq. (7.120) without its volumetric term, N = s_trial / |s_trial|,
-       D = 2G beta I_dev + 6G^2 (dgamma / q_trial - 1 / (3G + H)) N (x) N  (2G I_dev if elastic)
+       beta = 1 - 3G dgamma / q_trial, alpha = alpha + dgamma
+    4. consistent_tangent, eq. (7.120) without its volumetric term, N = s_trial / |s_trial|:
+       D = 2G beta I_dev + b N (x) N, b = 6G^2 (dgamma / q_trial - 1 / (3G + H)) (0 if elastic)
     """
-    # 1. elastic_predictor
-    s_trial = 2.0 * G * dev(eps_e_trial)
-    q_trial = np.sqrt(1.5 * ddot(s_trial, s_trial))
     # 2. yield_check
     phi_trial = q_trial - (sigma_y + H * alpha)
     plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
@@ -51,8 +58,26 @@ def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     alpha_new = np.array(alpha, dtype=float, copy=True)
     alpha_new[plastic] += dgamma
     # 4. consistent_tangent
-    tangent = consistent_tangent(s_trial, q_trial, dgamma, beta, plastic, G, H)
-    return ReturnMap(beta[..., None, None] * s_trial, alpha_new, beta, tangent, plastic)
+    b = np.zeros_like(q_trial)
+    b[plastic] = 6.0 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))
+    norm = np.where(plastic, np.sqrt(2.0 / 3.0) * q_trial, 1.0)
+    return ScalarReturn(plastic, dgamma, beta, alpha_new, b, norm)
+
+
+def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
+    """Box 7.3 over all points on the trial strain tensor (..., 3, 3).
+
+    1. elastic_predictor: s_trial = 2G dev(eps_e_trial), q_trial = sqrt(3/2 s_trial : s_trial);
+    steps 2-4 in :func:`scalar_return`; s = beta s_trial, ds/deps = 2G beta I_dev + b N (x) N.
+    """
+    s_trial = 2.0 * G * dev(eps_e_trial)
+    q_trial = np.sqrt(1.5 * ddot(s_trial, s_trial))
+    r = scalar_return(q_trial, alpha, G, H, sigma_y)
+    N = s_trial / r.norm[..., None, None]
+    tangent = dyad(N, N)
+    tangent *= r.b[..., None, None, None, None]
+    tangent += (2.0 * G * r.beta)[..., None, None, None, None] * I4_DEV
+    return ReturnMap(r.beta[..., None, None] * s_trial, r.alpha, r.beta, tangent, r.plastic)
 
 
 class PrincipalReturn(NamedTuple):
@@ -69,36 +94,17 @@ class PrincipalReturn(NamedTuple):
 def radial_return_principal(eps_e_trial, alpha, G, H, sigma_y) -> PrincipalReturn:
     """radial_return on the principal values eps_e_trial (..., 3): the same steps and mask.
 
-    D = 2G beta I_dev + 6G^2 (dgamma / q_trial - 1 / (3G + H)) N (x) N is, in the principal
-    frame, the 3x3 block D3 on the normal components and 2G beta on the shear ones.
+    D = 2G beta I_dev + b N (x) N is, in the principal frame, the 3x3 block D3 on the normal
+    components and 2G beta on the shear ones.
     """
     s_trial = 2.0 * G * (eps_e_trial - eps_e_trial.mean(axis=-1, keepdims=True))
     q_trial = np.sqrt(1.5 * np.einsum("...a,...a->...", s_trial, s_trial))
-    phi_trial = q_trial - (sigma_y + H * alpha)
-    plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
-    dgamma = phi_trial[plastic] / (3.0 * G + H)
-    beta = np.ones_like(q_trial)
-    beta[plastic] = 1.0 - 3.0 * G * dgamma / q_trial[plastic]
-    alpha_new = np.array(alpha, dtype=float, copy=True)
-    alpha_new[plastic] += dgamma
-    b = np.zeros_like(q_trial)
-    b[plastic] = 6.0 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))
-    N = s_trial / np.where(plastic, np.sqrt(2.0 / 3.0) * q_trial, 1.0)[..., None]
-    shear = 2.0 * G * beta
-    D3 = b[..., None, None] * N[..., :, None] * N[..., None, :]
+    r = scalar_return(q_trial, alpha, G, H, sigma_y)
+    N = s_trial / r.norm[..., None]
+    shear = 2.0 * G * r.beta
+    D3 = r.b[..., None, None] * N[..., :, None] * N[..., None, :]
     D3 += shear[..., None, None] * (np.eye(3) - 1.0 / 3.0)
-    return PrincipalReturn(beta[..., None] * s_trial, alpha_new, beta, D3, shear, plastic)
-
-
-def consistent_tangent(s_trial, q_trial, dgamma, beta, plastic, G, H):
-    """Step 4: the coefficients by the mask, then one vectorised sum over all points."""
-    b = np.zeros_like(q_trial)
-    b[plastic] = 6.0 * G**2 * (dgamma / q_trial[plastic] - 1.0 / (3.0 * G + H))
-    N = s_trial / np.where(plastic, np.sqrt(2.0 / 3.0) * q_trial, 1.0)[..., None, None]
-    tangent = dyad(N, N)
-    tangent *= b[..., None, None, None, None]
-    tangent += (2.0 * G * beta)[..., None, None, None, None] * I4_DEV
-    return tangent
+    return PrincipalReturn(r.beta[..., None] * s_trial, r.alpha, r.beta, D3, shear, r.plastic)
 
 
 class J2SmallStrain(Material):
