@@ -29,11 +29,11 @@ lock:  ## remake constraints.txt: the newest releases pyproject.toml allows, in 
 	mv $(CONSTRAINTS).new $(CONSTRAINTS)
 	rm -rf $(LOCK_VENV)
 
-test: $(STAMP)  ## the default test run (what CI runs), under 15 minutes on 2 cores
-	$(BIN)/python -m pytest
+test: $(STAMP)  ## the default test run (what CI runs): one worker per CPU, a module per worker
+	$(BIN)/python -m pytest -n logical --dist loadfile
 
 validate: $(STAMP)  ## long validation runs at the full mesh (paper numbers)
-	$(BIN)/python -m pytest -m slow
+	$(BIN)/python -m pytest -m slow -n logical --dist loadfile
 
 bench: $(STAMP)  ## speed targets against release v0.1.0, measured in the same run (benchmarks/bench.py)
 	$(BIN)/python -m pytest -m benchmark -s tests/test_benchmarks.py

@@ -19,25 +19,12 @@ from pathlib import Path
 
 import psutil
 import pytest
+from cycle_scene import cycle_scene
 
 from powdercompact.cli import main
 from powdercompact.io.runinfo import read_run_json
 
-SCENE = """[mesh]
-level = 1
-[output]
-checkpoint_every = 3
-vtk_every = 4
-[[load.stage]]
-kind = "isostatic"
-to_density = 0.70
-[[load.stage]]
-kind = "unload"
-[[load.stage]]
-kind = "proportional"
-psi_pi = 1.15
-to_density = 0.71
-"""
+SCENE = cycle_scene("vtk_every = 4\n")
 INCREMENTS = 30  # of SCENE at level 1 (recorded on main: landing, secant unloading, held node)
 CLI = [sys.executable, "-m", "powdercompact.cli"]
 
@@ -162,7 +149,7 @@ def test_sigterm_of_paper_leaves_no_process_behind(tmp_path):
     assert err.strip().splitlines()[-1] == (
         f"powdercompact: error: interrupted by SIGTERM; the runs finished so far are kept in "
         f"{out} and reused by a rerun")
-    gone, alive = psutil.wait_procs(workers, timeout=10)
+    gone, alive = psutil.wait_procs(workers, timeout=60)
     assert not alive, alive
     statuses = {read_run_json(p)["status"] for p in (out / "runs").glob("*/run.json")}
     assert "running" not in statuses and "interrupted" in statuses
@@ -184,7 +171,7 @@ def test_sigkill_of_paper_leaves_no_worker_behind(tmp_path):
     assert workers
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=60)
-    gone, alive = psutil.wait_procs(workers, timeout=15)
+    gone, alive = psutil.wait_procs(workers, timeout=60)
     for p in alive:
         p.kill()
     assert not alive, alive

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cycle_scene import cycle_scene
 
 from powdercompact.cli import main
 from powdercompact.io.history import read_history
@@ -29,20 +30,7 @@ from powdercompact.observers.checkpoint import (
 from powdercompact.runner import resume, run_scene
 from powdercompact.scene import Scene
 
-SCENE = """[mesh]
-level = 1
-[output]
-checkpoint_every = 3
-[[load.stage]]
-kind = "isostatic"
-to_density = 0.70
-[[load.stage]]
-kind = "unload"
-[[load.stage]]
-kind = "proportional"
-psi_pi = 1.15
-to_density = 0.71
-"""
+SCENE = cycle_scene()
 
 
 @pytest.fixture(scope="module")
