@@ -12,26 +12,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from powdercompact.contact import solve_with_contact
 from powdercompact.errors import SolverFailure
+from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions, run_steps
-from powdercompact.unitcell import measures
+from powdercompact.solver.wall_control import unload
 
 log = logging.getLogger(__name__)
-
-
-def strains_at(path, start, t) -> str:
-    """The driven strains at control ``t`` of ``path`` from ``start`` = (Er, Ez), as the user
-    reads them ("Ez = -0.0263"; both strains when both walls are driven)."""
-    dEr, dEz = path.direction()
-    Er, Ez = start[0] + t * dEr, start[1] + t * dEz
-    parts = ([f"Ez = {Ez:.4g}"] if "top" in path.walls else []) + (
-        [f"Er = {Er:.4g}"] if "lateral" in path.walls else [])
-    return ", ".join(parts) or f"Ez = {Ez:.4g}"
 
 
 @dataclass
@@ -125,14 +115,13 @@ class Driver:
         walls = list(self.walls.values())
         active = {k: cell.active[k] for k in self.walls}
         start = self.predictor if cell is self.cell else None
-        res, active = solve_with_contact(m.system, cell.u, cell.material, m.base, walls,
-                                         active, newton_options=self.newton, solver=self.solver,
-                                         start=start,
-                                         event_depth=self.pen_tol if locate_events else None)
+        res = solve_with_contact(m.system, cell.u, cell.material, m.base, walls, active,
+                                 newton_options=self.newton, solver=self.solver, start=start,
+                                 event_depth=self.pen_tol if locate_events else None)
         self.count(Counts(attempts=1, newton_runs=res.counts.newton_runs,
                           factorisations=res.counts.factorisations,
                           evaluations=res.counts.evaluations))
-        return res, active
+        return res
 
     def count(self, counts: Counts) -> None:
         """Book work done towards the next increment (and the run's totals)."""
@@ -151,15 +140,16 @@ class Driver:
         if pen <= self.pen_tol:
             return
         wall = self.model.walls[label]
-        x0 = self.model.mesh.nodes[node, wall.component] + self.cell.u[2 * node + wall.component]
-        g0 = max(self.cell.positions[label] - x0, 0.0)
+        x0 = self.model.mesh.nodes[node] + self.cell.u.reshape(-1, 2)[node]
+        g0 = max(float(wall.gap(x0[None], self.cell.positions[label])[0]), 0.0)
         res.converged = False
         res.retry_factor = float(np.clip((g0 + 0.5 * self.pen_tol) / (g0 + pen), 0.02, 0.95))
         res.message = f"node {node} entered the {label} wall {pen:.2e} deep: shortening the step"
 
-    def commit(self, positions, res, active):
+    def commit(self, positions, res):
+        """Store the converged ``res`` (its active sets included) with the walls at positions."""
         c = self.cell
-        active = {k: active.get(k, np.zeros(0, dtype=np.int64)) for k in self.model.walls}
+        active = self._all(res.active or {})
         c.u, c.material, c.active = res.u, res.state, active
         c.positions = {**c.positions, **positions}
         for label, pos in positions.items():  # where the committed solve put them
@@ -176,17 +166,8 @@ class Driver:
         return inc
 
     def measure(self, u, f_int, active):
-        m = self.model
-        x = m.mesh.nodes + u.reshape(-1, 2)
-        walls = {k: (w, active[k], w.normal_forces(f_int, active[k]))
-                 for k, w in self.walls.items()}
-        out = measures(m.R0, m.section, m.surface, x, walls.get("top"), walls.get("lateral"),
-                       m.equator, volume=m.volume)
-        sy = getattr(m.material, "sigma_y", None) or 1.0
-        for key in ("pz", "pr", "Sz", "Sr", "Sm", "S"):
-            if key in out:
-                out[f"{key}_sy"] = out[key] / sy
-        return out
+        """The model's measures (its own names) of a state, with the current stage's walls."""
+        return self.model.measure(u, f_int, active, self.engaged)
 
     # -- stages ----------------------------------------------------------------------------------
     def run(self, path, stop, resume=None):
@@ -222,7 +203,7 @@ class Driver:
             return lander.attempt(t, dt, targets, self.committed_measures())
 
         def commit(t, res):
-            inc = self.commit(path.positions(m.R0, start, t), res, res.trial_active)
+            inc = self.commit(m.positions(path, start, t), res)
             why = stop.short_of_target(inc.measures, self.initial_density)
             if why:
                 ended["why"] = why
@@ -235,7 +216,7 @@ class Driver:
 
         try:
             steplog = run_steps(attempt, commit, 0.0, t_end, self.stepping, self.progress,
-                                where=lambda t: strains_at(path, start, t),
+                                where=lambda t: m.where(path, start, t),
                                 resume=resume, after=after)
         except SolverFailure as exc:
             self.cutbacks += exc.last.cutbacks if exc.last else 0
@@ -250,12 +231,10 @@ class Driver:
 
     def trial(self, path, start, t, dt):
         """Converge the increment t -> t + dt from the committed state, with its measures."""
-        res, active = self.solve_at(path.positions(self.model.R0, start, t + dt),
-                                    locate_events=True)
+        res = self.solve_at(self.model.positions(path, start, t + dt), locate_events=True)
         self.locate_contact_event(res)
-        res.trial_active = active
-        res.trial_measures = (self.measure(res.u, res.f_int, self._all(active))
-                              if res.converged else None)
+        if res.converged:
+            res.measures = self.measure(res.u, res.f_int, self._all(res.active))
         return res
 
     def _all(self, active):
@@ -281,6 +260,19 @@ class Driver:
 
     def unload(self, tol=1e-6, max_corrections=20, substeps=4):
         """Retreat the walls until every wall load is below tol x its peak (force control to 0)."""
-        from powdercompact.solver.wall_control import unload
+        c = self.cell
 
-        return unload(self, tol=tol, max_corrections=max_corrections, substeps=substeps)
+        def step(positions):
+            res = self.solve_at(positions)
+            if res.converged:
+                self.commit(positions, res)
+            return res
+
+        def cutback():
+            self.cutbacks += 1
+
+        out = unload(self.model.system, self.model.base, self.walls, c, self.last.f_int, step,
+                     self.count, cutback, self.model.describe_positions, tol=tol,
+                     max_corrections=max_corrections, substeps=substeps)
+        c.stage += 1
+        return out

@@ -1,6 +1,10 @@
 """The unit-cell model: mesh, material, element, symmetry conditions and the walls it needs.
 
-Only what is asked for is built: a uniaxial model has no lateral wall, a radial one no top wall.
+The unit cell is a composition of two plane walls with its own names ("top" at z = H, normal
+-e_z; "lateral" at r = R, normal -e_r) and its own measures (unitcell.py); the driver, the
+solver, wall control and the observers see only the ContactWall protocol and the methods
+``positions``, ``where``, ``describe_positions`` and ``measure`` below. Only what is asked for
+is built: a uniaxial model has no lateral wall, a radial one no top wall.
 """
 
 from __future__ import annotations
@@ -10,11 +14,14 @@ import functools
 import numpy as np
 
 from powdercompact.assembly.system import MechanicalSystem
-from powdercompact.contact import FlatWall
-from powdercompact.solver.newton import Constraints
-from powdercompact.unitcell import cell_volume, particle_volume
+from powdercompact.contact import flat_wall
+from powdercompact.solver.constraints import Constraints
+from powdercompact.unitcell import cell_volume, measures, particle_volume
 
 WALL_NORMALS = {"top": "z", "lateral": "r"}
+# the strain each wall's position stands for (H = R0 e^Ez, R = R0 e^Er): (name, component of
+# the path direction (dEr, dEz))
+WALL_STRAINS = {"top": ("Ez", 1), "lateral": ("Er", 0)}
 
 
 def symmetry_constraints(mesh, axis="axis", symmetry="symmetry") -> Constraints:
@@ -50,8 +57,40 @@ class UnitCellModel:
         self.equator = int(sym[np.argmax(mesh.nodes[sym, 0])])  # mid-section radius R, z = 0
         self.H0 = None if H0 is None else float(H0)
         start = {"top": self.R0 if H0 is None else float(H0), "lateral": self.R0}
-        self.walls = {label: FlatWall(label, self.surface, start[label], WALL_NORMALS[label])
+        self.walls = {label: flat_wall(label, self.surface, start[label], WALL_NORMALS[label])
                       for label in walls}
+
+    # -- the unit cell's names: strains <-> wall positions, and its measures ---------------------
+    def positions(self, path, start, t) -> dict:
+        """Wall positions {label: H or R} at control t of ``path`` from start = (Er0, Ez0)."""
+        return path.positions(self.R0, start, t)
+
+    def where(self, path, start, t) -> str:
+        """The driven strains at control ``t`` of ``path`` from ``start`` = (Er, Ez), as the user
+        reads them ("Ez = -0.0263"; both strains when both walls are driven)."""
+        d = path.direction()
+        parts = [f"{name} = {start[k] + t * d[k]:.4g}" for label, (name, k)
+                 in WALL_STRAINS.items() if label in path.walls]
+        return ", ".join(parts) or f"Ez = {start[1] + t * d[1]:.4g}"
+
+    def describe_positions(self, positions) -> str:
+        """Wall positions as strains ("Ez = -0.1, Er = -0.1")."""
+        return ", ".join(f"{WALL_STRAINS[w][0]} = {np.log(p / self.R0):.4g}"
+                         for w, p in positions.items() if w in WALL_STRAINS)
+
+    def measure(self, u, f_int, active, engaged) -> dict:
+        """The unit-cell measures (unitcell.measures) of the state u with the walls ``engaged``
+        (a wall the stage does not drive is no wall: Sr = 0 after a closed-die precompact)."""
+        x = self.mesh.nodes + u.reshape(-1, 2)
+        walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x))
+                 for k, w in self.walls.items() if k in engaged}
+        out = measures(self.R0, self.section, self.surface, x, walls.get("top"),
+                       walls.get("lateral"), self.equator, volume=self.volume)
+        sy = getattr(self.material, "sigma_y", None) or 1.0
+        for key in ("pz", "pr", "Sz", "Sr", "Sm", "S"):
+            if key in out:
+                out[f"{key}_sy"] = out[key] / sy
+        return out
 
     @functools.cached_property
     def volume(self) -> float:

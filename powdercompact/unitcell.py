@@ -10,6 +10,14 @@ import math
 
 import numpy as np
 
+SECTIONS = ("axisymmetric", "plane_strain")
+# The history columns each of the unit cell's walls adds, per section (docs/scene.md).
+WALL_COLUMNS = {
+    "top": {"axisymmetric": ("delta_z_R0", "a_R0", "pz_sy", "Az_A0"),
+            "plane_strain": ("delta_z_R0", "a_R0", "pz_sy")},
+    "lateral": {"axisymmetric": ("delta_r_R0", "b_R0", "pr_sy", "Ar_A0"),
+                "plane_strain": ("delta_r_R0", "b_R0")},
+}
 FULL_DENSITY = 0.999  # the pores count as closed: below the level-3 mesh's volume error (9.5e-4)
 
 

@@ -75,7 +75,9 @@ def unloaded():
     rows, pull = [], []
 
     def record(inc):
-        forces = [w.normal_forces(inc.f_int, inc.cell.active[k]) for k, w in model.walls.items()]
+        x = model.mesh.nodes + inc.cell.u.reshape(-1, 2)
+        forces = [w.normal_forces(inc.f_int, inc.cell.active[k], x)
+                  for k, w in model.walls.items()]
         scale = max(np.abs(f).max(initial=0.0) for f in forces)
         pull.append(min(f.min(initial=np.inf) for f in forces) / scale if scale else 0.0)
 
@@ -118,10 +120,10 @@ def test_moving_a_wall_away_opens_the_contact_and_the_run_goes_on(unloaded):
     driver, _, _, _ = unloaded
     positions = dict(driver.cell.positions)
     positions["top"] += 0.01
-    res, active = driver.solve_at(positions)
+    res = driver.solve_at(positions)
     assert res.converged
-    assert len(active["top"]) == 0
-    driver.commit(positions, res, active)
+    assert len(res.active["top"]) == 0
+    driver.commit(positions, res)
     from powdercompact.loadpaths import RadialCompression
 
     driver.run(RadialCompression(), stop_rule(to_Er=driver.last.measures["Er"] - 0.005))

@@ -16,7 +16,7 @@ Level-1 sphere (Q4/P0, finite strain): a few seconds per run.
 import numpy as np
 import pytest
 
-from powdercompact.contact import active_set
+from powdercompact.solver import active_set
 from powdercompact.driver import Driver
 from powdercompact.errors import SolverFailure
 from powdercompact.loadpaths import Isostatic, Uniaxial, Unload, stop_rule
@@ -33,7 +33,8 @@ FORCE_TOL, GAP_TOL = 1e-10, 1e-10  # ActiveSetOptions defaults (relative force, 
 def _contact_state(model, inc):
     """(stage, held node ids per wall, smallest force / largest force, smallest free gap)."""
     x = model.mesh.nodes + inc.cell.u.reshape(-1, 2)
-    forces = {k: w.normal_forces(inc.f_int, inc.cell.active[k]) for k, w in model.walls.items()}
+    forces = {k: w.normal_forces(inc.f_int, inc.cell.active[k], x)
+              for k, w in model.walls.items()}
     scale = max(np.abs(f).max(initial=0.0) for f in forces.values())
     fmin = min(f.min(initial=np.inf) for f in forces.values())
     gmin = min(w.gap(x[np.setdiff1d(w.candidates, inc.cell.active[k])]).min(initial=np.inf)
@@ -84,9 +85,9 @@ def _uniaxial(locate, to_Ez=-0.03):
     rows, deepest = [], []
     commit = driver.commit
 
-    def recording_commit(positions, res, active):
+    def recording_commit(positions, res):
         deepest.append(max(res.penetration.values(), default=0.0))
-        return commit(positions, res, active)
+        return commit(positions, res)
 
     driver.commit = recording_commit
     driver.observers.append(lambda inc: rows.append((inc.measures["Lz"], inc.measures["Ez"])))
@@ -123,8 +124,7 @@ class _Result:
 
     def __init__(self, converged, retry=None):
         self.converged, self.iterations, self.residuals, self.message = converged, 2, [1, 0], ""
-        if retry is not None:
-            self.retry_factor = retry
+        self.retry_factor = retry
 
 
 def test_event_location_gives_up_after_max_events_shortened_attempts():
@@ -187,7 +187,7 @@ def test_an_active_set_restart_keeps_the_abandoned_iterations(monkeypatch):
 
     monkeypatch.setattr(active_set, "newton", failing_first)
     positions = {k: v * (1 - 1e-3) for k, v in driver.cell.positions.items()}
-    res, active = driver.solve_at(positions)
+    res = driver.solve_at(positions)
     assert res.converged
     assert len(calls) >= 2
     assert calls[1][1] == model.base.dofs.size  # the restart holds no wall dof

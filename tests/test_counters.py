@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import powdercompact.contact.active_set as active_set
+import powdercompact.solver.active_set as active_set
 import powdercompact.driver as driver_module
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.cli import main

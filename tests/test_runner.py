@@ -235,10 +235,10 @@ def _fail_at(monkeypatch, step, exc):
 
     commit = Driver.commit
 
-    def failing(self, positions, res, active):
+    def failing(self, positions, res):
         if self.cell.step + 1 == step:
             raise exc
-        return commit(self, positions, res, active)
+        return commit(self, positions, res)
 
     monkeypatch.setattr(Driver, "commit", failing)
 

@@ -16,7 +16,7 @@ from powdercompact.unitcell import density_at
 class _Result:
     def __init__(self, converged, iterations):
         self.converged, self.iterations, self.message = converged, iterations, ""
-        self.residuals = [1.0] * (iterations + 1)
+        self.residuals, self.retry_factor = [1.0] * (iterations + 1), None
 
 
 def _steps(options, t_end=0.05, iterations=4, fail_at=()):

@@ -1,6 +1,15 @@
-"""Rigid walls in exact (active-set) frictionless contact with the body's surface nodes."""
+"""Rigid walls (the ContactWall protocol: gap, normal, position) for exact frictionless
+contact; the active-set strategy that enforces it lives in solver.active_set."""
 
-from powdercompact.contact.active_set import ActiveSetOptions, solve_with_contact
-from powdercompact.contact.wall import WALLS, ContactWall, FlatWall
+from powdercompact.contact.wall import (
+    WALLS,
+    CircleWall,
+    ContactWall,
+    CylinderWall,
+    PlaneWall,
+    SphereWall,
+    flat_wall,
+)
 
-__all__ = ["ActiveSetOptions", "ContactWall", "FlatWall", "WALLS", "solve_with_contact"]
+__all__ = ["WALLS", "CircleWall", "ContactWall", "CylinderWall", "PlaneWall", "SphereWall",
+           "flat_wall"]

@@ -1,7 +1,11 @@
-"""ContactWall: a rigid obstacle with one degree of freedom, its position.
+"""ContactWall: a rigid, frictionless surface given by its signed gap g(x) and normal n(x).
 
-Contact is enforced exactly: an active surface node is held on the wall (a Dirichlet condition
-on its normal displacement), so contact size and pressure carry no penalty overclosure.
+A wall is a fixed shape translated by ``position`` s along its unit ``direction`` d (the
+direction in which it retreats from the body): every wall has exactly one degree of freedom,
+driven by a load path or found by force control (solver.wall_control). Contact is enforced
+exactly (solver.active_set): an active node is held on the wall by a condition on its normal
+displacement, in a nodal frame rotated to n where n is not along an axis (docs/theory.md
+section 8, "The contact protocol").
 """
 
 from __future__ import annotations
@@ -13,64 +17,206 @@ import numpy as np
 
 from powdercompact.registry import Registry
 
+AXIS_TOL = 1e-14  # a normal within this of an axis is that axis (no rotated frame needed)
+
+
+def _unit(v, what: str, label: str) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64).reshape(2)
+    norm = float(np.linalg.norm(v))
+    if not np.isfinite(norm) or norm == 0.0:
+        raise ValueError(f"wall {label!r}: {what} must be a non-zero vector (r, z), got {v}")
+    return v / norm
+
 
 class ContactWall(ABC):
-    """A rigid, frictionless, cohesionless wall acting on candidate surface nodes.
+    """A rigid surface acting on candidate surface nodes (the body lies on the side g > 0).
 
-    Subclasses say which displacement component is constrained and how the gap is measured.
+    gap(x): signed distance of the points x (n, 2) from the wall, >= 0 open;
+    normal(x): unit normal (n, 2) of the wall at the points' projections, pointing into the
+    body, so the wall pushes an active node with a force lambda n, lambda >= 0;
+    dgap_dposition(x): dg/ds at fixed x, how a unit move of the wall opens the gap;
+    curved: whether n depends on x (the hold is then re-linearised in every Newton iteration).
     """
 
     name: ClassVar[str]
+    curved: ClassVar[bool] = False
 
-    def __init__(self, label: str, candidates: np.ndarray, position: float):
+    def __init__(self, label: str, candidates: np.ndarray, position: float,
+                 direction=(0.0, 1.0)):
         self.label = label
         self.candidates = np.asarray(candidates, dtype=np.int64)
         self.position = float(position)
+        self.direction = _unit(direction, "direction", label)
+
+    @abstractmethod
+    def gap(self, x: np.ndarray, position: float | None = None) -> np.ndarray:
+        """Signed gap (>= 0 open) of the points x (n, 2), with the wall at ``position``
+        (default: where it is)."""
+
+    @abstractmethod
+    def normal(self, x: np.ndarray) -> np.ndarray:
+        """Unit normal (n, 2) into the body at the points x (n, 2)."""
+
+    @abstractmethod
+    def dgap_dposition(self, x: np.ndarray) -> np.ndarray:
+        """(n,) dg/ds at fixed x."""
+
+    @abstractmethod
+    def touching_position(self, x: np.ndarray) -> float:
+        """The position at which the wall just touches the nearest of the points x (n, 2)."""
+
+    def normal_forces(self, f_int: np.ndarray, nodes: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """Force each node pushes onto the wall (> 0 compressive), lambda = n . f_int, from the
+        internal forces (equal to the wall's reaction at a held node); x: current positions of
+        every node (n_nodes, 2)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        f = f_int.reshape(-1, 2)[nodes]
+        n = self.normal(x[nodes])
+        return n[:, 0] * f[:, 0] + n[:, 1] * f[:, 1]
+
+    def tangent(self, x: np.ndarray) -> np.ndarray:
+        """Unit tangent (n, 2) of the wall at x: the normal turned by +90 degrees."""
+        n = self.normal(x)
+        return np.stack([-n[:, 1], n[:, 0]], axis=1)
 
     @property
-    @abstractmethod
-    def component(self) -> int:
-        """Displacement component normal to the wall (0 = r/x, 1 = z/y)."""
+    def axis(self) -> str | None:
+        """"r" or "z" for a plane normal to that axis (drawn as r or z = position), else None."""
+        return None
 
-    @abstractmethod
-    def gap(self, x: np.ndarray) -> np.ndarray:
-        """Signed gap (>= 0 open) of the candidates' current positions x (n_cand, 2)."""
-
-    @abstractmethod
-    def held_displacement(self, X: np.ndarray) -> np.ndarray:
-        """Normal displacement that puts reference points X (n, 2) on the wall."""
-
-    def dofs(self, nodes: np.ndarray) -> np.ndarray:
-        return 2 * np.asarray(nodes, dtype=np.int64) + self.component
-
-    def normal_forces(self, f_int: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-        """Force each node pushes onto the wall (> 0 compressive), from the internal forces."""
-        return -self.outward * f_int[self.dofs(nodes)]
-
-    outward: ClassVar[float] = 1.0
+    def describe(self) -> str:
+        return f"{self.name} wall {self.label!r} at {self.position:.6g}"
 
 
-class FlatWall(ContactWall):
-    """Flat wall x_n = position, normal along r (``normal='r'``) or z; the body lies below it."""
+class PlaneWall(ContactWall):
+    """The plane n . (x - origin - s d) = 0, body on the side n . (...) > 0.
 
-    name = "flat"
+    ``normal`` (into the body) may point anywhere; ``direction`` defaults to -normal (the wall
+    moves along its normal). The unit cell's flat walls are instances: top n = (0, -1), s = H;
+    lateral n = (-1, 0), s = R.
+    """
 
-    def __init__(self, label, candidates, position, normal="z"):
-        if normal not in ("r", "z"):
-            raise ValueError(f"wall {label!r}: normal must be 'r' or 'z', got {normal!r}")
-        super().__init__(label, candidates, position)
-        self.normal = normal
+    name = "plane"
+
+    def __init__(self, label, candidates, position, normal=(0.0, -1.0), origin=(0.0, 0.0),
+                 direction=None):
+        n = _unit(normal, "normal", label)
+        super().__init__(label, candidates, position, -n if direction is None else direction)
+        if float(n @ self.direction) >= 0.0:
+            raise ValueError(f"wall {label!r}: direction {tuple(self.direction)} must point "
+                             f"away from the body (against the normal {tuple(n)})")
+        # an axis normal is kept exact so that the held dof is the global one
+        self.n = np.where(np.abs(n) < AXIS_TOL, 0.0, n)
+        self.origin = np.asarray(origin, dtype=np.float64).reshape(2)
 
     @property
-    def component(self) -> int:
-        return 0 if self.normal == "r" else 1
+    def axis(self):
+        if self.n[1] == 0.0 and self.origin[0] == 0.0:
+            return "r"
+        if self.n[0] == 0.0 and self.origin[1] == 0.0:
+            return "z"
+        return None
 
-    def gap(self, x):
-        return self.position - x[:, self.component]
+    def _ref(self, position=None) -> np.ndarray:
+        s = self.position if position is None else float(position)
+        return self.origin + s * self.direction
 
-    def held_displacement(self, X):
-        return self.position - X[:, self.component]
+    def gap(self, x, position=None):
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
+        p = self._ref(position)
+        return self.n[0] * (x[:, 0] - p[0]) + self.n[1] * (x[:, 1] - p[1])
+
+    def normal(self, x):
+        return np.broadcast_to(self.n, (len(np.atleast_2d(x)), 2)).copy()
+
+    def dgap_dposition(self, x):
+        return np.full(len(np.atleast_2d(x)), -float(self.n @ self.direction))
+
+    def touching_position(self, x):
+        """n . (x - o) / (n . d), largest over the points (the plane comes from outside)."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
+        a = self.n[0] * (x[:, 0] - self.origin[0]) + self.n[1] * (x[:, 1] - self.origin[1])
+        return float((a / float(self.n @ self.direction)).max())
+
+
+def flat_wall(label, candidates, position, normal="z") -> PlaneWall:
+    """The unit cell's flat wall x_r = position (``normal='r'``) or x_z = position, with the
+    body below it: a PlaneWall with the normal -e_r or -e_z."""
+    if normal not in ("r", "z"):
+        raise ValueError(f"wall {label!r}: normal must be 'r' or 'z', got {normal!r}")
+    return PlaneWall(label, candidates, position, (-1.0, 0.0) if normal == "r" else (0.0, -1.0))
+
+
+class CircleWall(ContactWall):
+    """A rigid disk of ``radius`` centred at origin + s d, the body outside it:
+    g = |x - c| - radius, n = (x - c) / |x - c| (a curved wall, re-linearised per iteration)."""
+
+    curved = True
+    section: ClassVar[str]
+
+    def __init__(self, label, candidates, position, radius, origin=(0.0, 0.0),
+                 direction=(0.0, 1.0)):
+        super().__init__(label, candidates, position, direction)
+        self.radius = float(radius)
+        if not (np.isfinite(self.radius) and self.radius > 0):
+            raise ValueError(f"wall {label!r}: radius must be a positive length, got {radius!r}")
+        self.origin = np.asarray(origin, dtype=np.float64).reshape(2)
+
+    def centre(self, position=None) -> np.ndarray:
+        s = self.position if position is None else float(position)
+        return self.origin + s * self.direction
+
+    def _offset(self, x, position=None):
+        return np.asarray(x, dtype=np.float64).reshape(-1, 2) - self.centre(position)
+
+    def gap(self, x, position=None):
+        return np.linalg.norm(self._offset(x, position), axis=1) - self.radius
+
+    def normal(self, x):
+        d = self._offset(x)
+        n = d / np.linalg.norm(d, axis=1)[:, None]
+        return np.where(np.abs(n) < AXIS_TOL, 0.0, n)
+
+    def dgap_dposition(self, x):
+        return -self.normal(x) @ self.direction
+
+    def touching_position(self, x):
+        """Smallest s' >= ... at which some point reaches the circle: |x - o - s' d| = radius,
+        the larger root (the wall comes from the side it retreats to)."""
+        q = np.asarray(x, dtype=np.float64).reshape(-1, 2) - self.origin
+        b = q @ self.direction
+        disc = b**2 - (np.einsum("ij,ij->i", q, q) - self.radius**2)
+        ok = disc >= 0
+        if not ok.any():
+            raise ValueError(f"{self.describe()}: no candidate node lies in its path")
+        return float((b[ok] - np.sqrt(disc[ok])).max())
+
+    def check_section(self, section: str, axis_r: float = 0.0) -> None:
+        """A sphere lives in axisymmetry centred on the axis; a cylinder in plane strain."""
+        if section != self.section:
+            raise ValueError(f"wall {self.label!r}: a {self.name} needs section = "
+                             f"{self.section!r}, the scene's is {section!r}")
+        if section == "axisymmetric" and (abs(self.origin[0] - axis_r) > 0
+                                          or abs(self.direction[0]) > 0):
+            raise ValueError(f"wall {self.label!r}: an axisymmetric sphere must be centred on "
+                             f"the axis r = 0 and move along it (origin {tuple(self.origin)}, "
+                             f"direction {tuple(self.direction)})")
+
+
+class SphereWall(CircleWall):
+    """A rigid sphere (a punch or indenter) in axisymmetry, centred on the axis."""
+
+    name = "sphere"
+    section = "axisymmetric"
+
+
+class CylinderWall(CircleWall):
+    """A rigid cylinder (a line-contact punch) in plane strain, per unit thickness."""
+
+    name = "cylinder"
+    section = "plane_strain"
 
 
 WALLS = Registry("powdercompact.walls", ContactWall)
-WALLS.register(FlatWall)
+for _cls in (PlaneWall, SphereWall, CylinderWall):
+    WALLS.register(_cls)

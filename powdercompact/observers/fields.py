@@ -30,7 +30,9 @@ I3 = np.eye(3)
 CELL_FIELDS = ("stress", "von_mises", "pressure", "eff_plastic_strain")
 POINT_FIELDS = ("displacement", "contact_status", "contact_pressure")
 FIELDS = POINT_FIELDS + CELL_FIELDS
-STATUS_CODE = {"z": 1, "r": 2}  # contact_status: 0 free, 1 top (z) wall, 2 lateral (r), 3 both
+# contact_status: 0 free, 1 on a z = const wall, 2 on an r = const wall, 3 both, 4 on any
+# other wall (tilted or curved), added to the others' codes
+STATUS_CODE = {"z": 1, "r": 2, None: 4}
 
 
 # -- stresses -------------------------------------------------------------------------------------
@@ -100,10 +102,11 @@ def eff_plastic_strain(inc) -> np.ndarray:
 
 # -- contact --------------------------------------------------------------------------------------
 def contact_status(inc) -> np.ndarray:
-    """(n,) int32 per node: 0 free, 1 on the top (z) wall, 2 on the lateral (r) wall, 3 both."""
+    """(n,) int32 per node: 0 free, 1 on a z = const wall (the unit cell's top), 2 on an
+    r = const wall (its lateral one), 3 both; 4 is added for any other wall."""
     status = np.zeros(len(inc.model.mesh.nodes), dtype=np.int32)
     for label, wall in inc.model.walls.items():
-        status[inc.cell.active.get(label, [])] += STATUS_CODE[wall.normal]
+        status[inc.cell.active.get(label, [])] += STATUS_CODE[wall.axis]
     return status
 
 
@@ -126,7 +129,8 @@ def tributary_areas(model, x: np.ndarray, wall) -> np.ndarray:
     """(n,) area of the wall that each surface node carries, in the configuration ``x`` (n, 2).
 
     The consistent (shape-function) area A_a = sum_edges int N_a rho |dt/dxi| dxi, where t is
-    the coordinate along the wall (r for the top wall, z for the lateral one) and rho = 2 pi r
+    the coordinate along the wall's tangent at the point (r for a z = const wall, z for an
+    r = const one; the wall's tangent (ContactWall.tangent) in general) and rho = 2 pi r
     in axisymmetry (full revolution, as the nodal forces are) or 1 in plane strain (per unit
     thickness). On a linear edge (i, j) node i gets 2 pi |t_j - t_i| (2 r_i + r_j) / 6: to first
     order the "2 pi r_i times half the adjacent edge lengths along the wall", but exact for a
@@ -137,8 +141,10 @@ def tributary_areas(model, x: np.ndarray, wall) -> np.ndarray:
     line = get_family(model.mesh.element).edge  # the sympy-derived L2/L3 edge functions
     xi, w = line.quadrature(3)  # exact: N (deg 2) * r (deg 2) * dt/dxi (deg 1) = 5
     N, dN = line.shape(xi), line.dshape(xi)  # (g, k)
-    t = x[edges, 1 - wall.component]  # (m, k) coordinate along the wall
-    dt = np.abs(t @ dN.T)  # (m, g)
+    xe = x[edges]  # (m, k, 2)
+    dx = np.einsum("mkc,gk->mgc", xe, dN)  # (m, g, 2) dx/dxi
+    tan = wall.tangent(np.einsum("mkc,gk->mgc", xe, N).reshape(-1, 2)).reshape(dx.shape)
+    dt = np.abs(dx[..., 0] * tan[..., 0] + dx[..., 1] * tan[..., 1])  # (m, g) along the wall
     rho = 2 * np.pi * (x[edges, 0] @ N.T) if model.section == "axisymmetric" else 1.0
     per_node = np.einsum("g,ga,mg->ma", w, N, rho * dt)  # (m, k)
     areas = np.zeros(len(x))
@@ -162,7 +168,7 @@ def contact_pressure(inc) -> np.ndarray:
         nodes = np.asarray(inc.cell.active.get(label, []), dtype=np.int64)
         if not len(nodes):
             continue
-        force = wall.normal_forces(inc.f_int, nodes)
+        force = wall.normal_forces(inc.f_int, nodes, x)
         p[nodes] = np.maximum(p[nodes], force / tributary_areas(inc.model, x, wall)[nodes])
     return p
 

@@ -42,13 +42,10 @@ from powdercompact.io.history import (
     INTEGER_COLUMNS,
     HistoryWriter,
 )
+from powdercompact.unitcell import SECTIONS, WALL_COLUMNS
 
 ALWAYS = ("step", "Ez", "Er", "density", "H_R0", "R_R0", "Sz_sy", "newton_iterations",
           *COUNTER_COLUMNS)
-TOP = {"axisymmetric": ("delta_z_R0", "a_R0", "pz_sy", "Az_A0"),
-       "plane_strain": ("delta_z_R0", "a_R0", "pz_sy")}
-LATERAL = {"axisymmetric": ("delta_r_R0", "b_R0", "pr_sy", "Ar_A0"),
-           "plane_strain": ("delta_r_R0", "b_R0")}
 # Columns computed from the measures: the approach of each wall from first touch, over R0.
 DERIVED = {"delta_z_R0": lambda m: 1.0 - float(m["H_R0"]),
            "delta_r_R0": lambda m: 1.0 - float(m["R_R0"])}
@@ -57,13 +54,11 @@ AXISYMMETRIC_ONLY = ("Sr_sy", "Sm_sy", "S_sy", "As")
 
 def history_columns(walls, section: str) -> tuple[str, ...]:
     """The history columns a run with these walls and this section writes (docs/scene.md order)."""
-    if section not in TOP:
-        raise ValueError(f"unknown section {section!r}; allowed: {', '.join(TOP)}")
+    if section not in SECTIONS:
+        raise ValueError(f"unknown section {section!r}; allowed: {', '.join(SECTIONS)}")
     cols = set(ALWAYS)
-    if "top" in walls:
-        cols.update(TOP[section])
-    if "lateral" in walls:
-        cols.update(LATERAL[section])
+    for w in walls:
+        cols.update(WALL_COLUMNS[w][section])
     if section == "axisymmetric":
         cols.update(AXISYMMETRIC_ONLY)
     return tuple(c for c in HISTORY_COLUMNS if c in cols)

@@ -31,11 +31,12 @@ TOL = 1e-12  # resumed series: a frame time already written
 
 
 def increment_frame(inc, fields=FIELDS) -> Frame:
-    """The section at ``inc`` as a :class:`Frame`: time -Ez, walls (normal, current position),
+    """The section at ``inc`` as a :class:`Frame`: time -Ez, walls (axis, current position),
     and the increment's Ez, Er and density (the pictures' titles)."""
     model = inc.model
     point, cell = frame_fields(inc, fields)
-    walls = [(w.normal, float(inc.cell.positions[label])) for label, w in model.walls.items()]
+    walls = [(w.axis, float(inc.cell.positions[label])) for label, w in model.walls.items()
+             if w.axis is not None]  # a frame draws walls normal to an axis
     return Frame(
         nodes=model.mesh.nodes,
         displacement=inc.cell.u.reshape(-1, 2),

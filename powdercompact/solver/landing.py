@@ -58,7 +58,7 @@ class Lander:
     """Shorten an increment that passes a target so that it ends on it (module docstring).
 
     ``trial(t, dt)`` converges the cell from the committed state at control t to t + dt and
-    returns the result with its trial measures as ``result.trial_measures`` (None when it did
+    returns the NewtonResult with its trial measures as ``result.measures`` (None when it did
     not converge). ``attempts`` counts the trial solves made to locate targets.
     """
 
@@ -76,7 +76,7 @@ class Lander:
             if ct == t and math.isclose(cdt, dt, rel_tol=1e-9, abs_tol=1e-15):
                 return res
         res = self.trial(t, dt)
-        m1 = getattr(res, "trial_measures", None)
+        m1 = res.measures
         if not res.converged or m1 is None:
             return res
         crossed = [(g0 / (g0 - g1), tg, g0, g1) for tg in targets
@@ -94,10 +94,10 @@ class Lander:
             f = min(max(f, lo + 1e-6 * (hi - lo)), hi - 1e-6 * (hi - lo))
             self.attempts += 1
             trial = self.trial(t, f * dt)
-            m = getattr(trial, "trial_measures", None)
+            m = trial.measures
             if not trial.converged or m is None:
                 # A contact event or a divergence inside the step: retry short of it first.
-                retry = getattr(trial, "retry_factor", None) or 0.5
+                retry = trial.retry_factor or 0.5
                 res.converged, res.retry_factor = False, f * retry
                 res.message = f"locating {target.describe()}: {trial.message}"
                 return res

@@ -14,22 +14,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from powdercompact.solver.constraints import Constraints
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.linear import default_solver
 
 log = logging.getLogger(__name__)
 
-
-@dataclass
-class Constraints:
-    """Prescribed dofs and their target values for this increment."""
-
-    dofs: np.ndarray
-    values: np.ndarray
+__all__ = ["Constraints", "NewtonOptions", "NewtonResult", "newton"]
 
 
 @dataclass
 class NewtonResult:
+    """What one Newton run (or one active-set loop of runs) returns; every field is declared.
+
+    active / penetration are filled by the active-set loop (solver.active_set): the held nodes
+    per wall and how deep each entering node had gone; measures by the driver's trial (the
+    unit-cell measures of a converged trial state, for landing on targets); retry_factor, when
+    set on a refused result, is the fraction of the step to retry with (an event inside it).
+    """
+
     converged: bool
     u: np.ndarray
     state: dict | None = None
@@ -39,6 +42,10 @@ class NewtonResult:
     residuals: list = field(default_factory=list)
     message: str = ""
     counts: Counts = field(default_factory=lambda: Counts(newton_runs=1))
+    active: dict | None = None
+    penetration: dict = field(default_factory=dict)
+    measures: dict | None = None
+    retry_factor: float | None = None
 
     @property
     def iterations(self) -> int:
@@ -66,69 +73,95 @@ def _free_mask(n, dofs):
 
 
 def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=None, start=None):
-    """Solve f_int(u) = f_ext on the free dofs with u[dofs] = values, starting from u0.
+    """Solve f_int(u) = f_ext on the free dofs with the constrained components at their
+    targets, starting from u0 (components in the nodal frames of ``constraints``).
 
     start = (f, K) at u0, when known (the previous increment's converged force and tangent):
     the predictor then extrapolates along the last consistent tangent and costs no evaluation.
+    A constraint with a ``relinearise`` (a curved wall) is re-linearised after every iteration
+    and the run converges only once it is met (docs/theory.md section 8).
     """
     opt = options or NewtonOptions()
     solver = solver or default_solver()
     n = system.n_dofs
     f_ext = np.zeros(n) if f_ext is None else f_ext
     free = _free_mask(n, constraints.dofs)
+    rot = constraints.rotation(n)
     u = u0.copy()
-    du_p = np.zeros(n)
-    du_p[constraints.dofs] = constraints.values - u0[constraints.dofs]
+    dv_c = constraints.values - _local(rot, u0)[constraints.dofs]
     res = NewtonResult(False, u)
     if start is None:
         res.counts.evaluations += 1
     f, K = start if start is not None else system.evaluate(u, state0)[:2]
-    # Predictor: carry the prescribed increment through the tangent of the converged state.
-    rhs = -(f - f_ext)[free] - (K @ du_p)[free]
-    done = solver.factorisations
-    try:
-        du_f = solver.solve(K[free][:, free], rhs)
-    except (RuntimeError, np.linalg.LinAlgError) as exc:
-        res.message = f"linear solve failed: {exc}"
+    du = _solve(solver, rot, K, f - f_ext, free, constraints.dofs, dv_c, res)
+    if du is None:
         return res
-    finally:
-        res.counts.factorisations += solver.factorisations - done
-    du = du_p
-    du[free] = du_f
     r_prev = np.inf
     for it in range(opt.max_iterations + 1):
-        u_try, f, K, resp, r_norm = _step(system, u, du, state0, f_ext, free, opt, r_prev, it,
-                                          res.counts)
+        u_try, f, K, resp, r_norm = _step(system, u, du, state0, f_ext, free, rot, opt, r_prev,
+                                          it, res.counts)
         if not np.isfinite(r_norm):
             res.message = "residual is not finite"
             return res
         u = u_try
+        dv_c, rot = _relinearise(constraints, u, rot)
         f_ref = max(np.linalg.norm(f), np.linalg.norm(f_ext), opt.force_floor)
         res.residuals.append(r_norm / f_ref)
         log.debug("newton it %d: |r|/f_ref = %.3e", it, r_norm / f_ref)
-        small_du = np.linalg.norm(du) <= np.sqrt(opt.tol) * max(np.linalg.norm(u), opt.length_floor)
-        if r_norm <= opt.tol * f_ref and (small_du or r_norm <= 1e-3 * opt.tol * f_ref):
+        scale = max(np.linalg.norm(u), opt.length_floor)
+        small_du = np.linalg.norm(du) <= np.sqrt(opt.tol) * scale
+        held = dv_c is None or np.linalg.norm(dv_c) <= 1e-3 * np.sqrt(opt.tol) * scale
+        if r_norm <= opt.tol * f_ref and held and (small_du or r_norm <= 1e-3 * opt.tol * f_ref):
             res.converged, res.u, res.response, res.f_int, res.K = True, u, resp, f, K
             res.state = resp.state
             return res
         if res.residuals[-1] > opt.divergence or it == opt.max_iterations:
             break
         r_prev = r_norm
-        done = solver.factorisations
-        try:
-            du = np.zeros(n)
-            du[free] = solver.solve(K[free][:, free], -(f - f_ext)[free])
-        except (RuntimeError, np.linalg.LinAlgError) as exc:
-            res.message = f"linear solve failed: {exc}"
+        du = _solve(solver, rot, K, f - f_ext, free, constraints.dofs, dv_c, res)
+        if du is None:
             return res
-        finally:
-            res.counts.factorisations += solver.factorisations - done
     res.message = f"no convergence in {opt.max_iterations} iterations " \
                   f"(relative residual {res.residuals[-1]:.2e})"
     return res
 
 
-def _step(system, u, du, state0, f_ext, free, opt, r_prev, it, counts):
+def _local(rot, u):
+    """u in the nodal frames (v = R u), or u itself when no node is rotated."""
+    return u if rot is None else rot @ u
+
+
+def _relinearise(constraints, u, rot):
+    """(corrections of the constrained components, rotation) at u: None and the old rotation
+    for linear constraints (met exactly after the predictor)."""
+    if constraints.relinearise is None:
+        return None, rot
+    frames, dv_c = constraints.relinearise(u)
+    return dv_c, Constraints.rotation_of(len(u), frames)
+
+
+def _solve(solver, rot, K, r, free, dofs, dv_c, res):
+    """The correction du (global axes) for residual r with the constrained components moved by
+    dv_c (None: not at all); None after a failed linear solve (res.message says why)."""
+    n = len(r)
+    dv = np.zeros(n)
+    if dv_c is not None:
+        dv[dofs] = dv_c
+    if rot is not None:
+        K, r = (rot @ K @ rot.T).tocsr(), rot @ r
+    rhs = -r[free] - (K @ dv)[free] if dv_c is not None else -r[free]
+    done = solver.factorisations
+    try:
+        dv[free] = solver.solve(K[free][:, free], rhs)
+    except (RuntimeError, np.linalg.LinAlgError) as exc:
+        res.message = f"linear solve failed: {exc}"
+        return None
+    finally:
+        res.counts.factorisations += solver.factorisations - done
+    return dv if rot is None else rot.T @ dv
+
+
+def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts):
     """Apply du, backtracking (halving) while the free residual grows (not on the predictor)."""
     alpha = 1.0
     for _ in range(opt.max_backtracks + 1):
@@ -136,7 +169,7 @@ def _step(system, u, du, state0, f_ext, free, opt, r_prev, it, counts):
         counts.evaluations += 1
         with np.errstate(all="ignore"):
             f, K, resp = system.evaluate(u_try, state0)
-        r_norm = float(np.linalg.norm((f - f_ext)[free]))
+        r_norm = float(np.linalg.norm(_local(rot, f - f_ext)[free]))
         if not opt.line_search or it == 0 or (np.isfinite(r_norm) and r_norm < r_prev):
             break
         alpha *= 0.5

@@ -67,7 +67,7 @@ def run_steps(attempt, commit, t_start, t_end, options=None, progress=None, wher
         dt = min(dt, opt.max)
         step = min(dt * shorten, sign * (t_end - t))
         result = attempt(t, sign * step)
-        retry = getattr(result, "retry_factor", None)
+        retry = result.retry_factor
         if not result.converged and retry is not None and events_in_row < opt.max_events:
             # Land on the event, then carry on with the step size that was working before it.
             events_in_row += 1

@@ -1,0 +1,182 @@
+"""The active-set strategy for rigid frictionless walls: which nodes are held, around Newton.
+
+A node joins the active set when it penetrates a wall (gap < -gap_tol) and leaves it when the
+wall would have to pull it (tensile reaction > force_tol); Newton is re-run, continuing from
+its last iterate, until the set no longer changes. A wall with no active node adds nothing to
+the system, so an open contact never makes the tangent singular. The walls are seen only
+through the ContactWall protocol (gap, normal, dgap_dposition: docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from powdercompact.solver.constraints import Constraints, normal_frame
+from powdercompact.solver.counters import Counts
+from powdercompact.solver.newton import newton
+
+FRAME_TOL = 1e-9  # a wall normal this close to an axis of a node's existing frame uses it
+
+
+@dataclass
+class ActiveSetOptions:
+    gap_tol: float = 1e-10  # length
+    force_tol: float = 1e-10  # relative to the largest nodal contact force
+    max_changes: int = 30
+
+
+@dataclass
+class _Hold:
+    """How the held nodes of one wall are constrained: dof per node and its mode
+    (0: a global dof, coefficient n_k; 1: the node's own normal frame; 2: a given frame)."""
+
+    wall: object
+    nodes: np.ndarray
+    dofs: np.ndarray
+    mode: np.ndarray
+
+
+def _hold(wall, nodes, X, u_lin, frames):
+    """(hold, values) of ``wall`` on ``nodes``: n . u brought to -g (linearised at u_lin for a
+    curved wall; a plane is linear in u, so its targets come from the reference positions).
+    New normal frames are added to ``frames``."""
+    x = X[nodes] + u_lin
+    g, n = wall.gap(x), wall.normal(x)
+    dofs = np.empty(len(nodes), dtype=np.int64)
+    mode = np.empty(len(nodes), dtype=np.int64)
+    vals = np.empty(len(nodes))
+    for j, (i, ni) in enumerate(zip(nodes.tolist(), n, strict=True)):
+        lin = u_lin[j] if np.ndim(u_lin) else np.zeros(2)
+        if i in frames:
+            proj = frames[i] @ ni
+            k = int(np.argmax(np.abs(proj)))
+            if abs(abs(proj[k]) - 1.0) > FRAME_TOL:
+                raise ValueError(f"{wall.describe()}: its normal {tuple(ni)} at node {i} is not "
+                                 "an axis of the node's frame (another condition holds it)")
+            dofs[j], mode[j], vals[j] = 2 * i + k, 2, (frames[i] @ lin)[k] - g[j] / proj[k]
+        elif ni[0] == 0.0 or ni[1] == 0.0:
+            k = 0 if ni[1] == 0.0 else 1
+            dofs[j], mode[j], vals[j] = 2 * i + k, 0, lin[k] - g[j] / ni[k]
+        else:
+            frames[i] = normal_frame(ni)
+            dofs[j], mode[j], vals[j] = 2 * i, 1, ni @ lin - g[j]
+    return _Hold(wall, nodes, dofs, mode), vals
+
+
+def _corrections(hold, X, u, frames):
+    """(n,) how far each held component of a curved wall must still move at u (-g / n_k in
+    the component's direction); refreshes the node's own normal frames in ``frames``."""
+    x = X[hold.nodes] + u.reshape(-1, 2)[hold.nodes]
+    g, n = hold.wall.gap(x), hold.wall.normal(x)
+    out = np.empty(len(hold.nodes))
+    for j, i in enumerate(hold.nodes.tolist()):
+        k = int(hold.dofs[j] - 2 * i)
+        if hold.mode[j] == 1:
+            frames[i] = normal_frame(n[j])
+            out[j] = -g[j]
+        else:
+            c = n[j][k] if hold.mode[j] == 0 else (frames[i] @ n[j])[k]
+            out[j] = -g[j] / c
+    return out
+
+
+def contact_constraints(base, walls, active, X, u0) -> Constraints:
+    """The base conditions plus every active node held on its wall (curved walls linearised at
+    u0 and re-linearised by Newton through ``relinearise``)."""
+    frames = dict(base.frames)
+    dofs, vals, holds = [base.dofs], [base.values], []
+    u_nodes = u0.reshape(-1, 2)
+    for w in walls:
+        nodes = np.asarray(active[w.label], dtype=np.int64)
+        if not len(nodes):
+            continue
+        hold, v = _hold(w, nodes, X, u_nodes[nodes] if w.curved else 0.0, frames)
+        dofs.append(hold.dofs)
+        vals.append(v)
+        if w.curved:
+            holds.append(hold)
+    dofs = np.concatenate(dofs)
+    vals = np.concatenate(vals)
+    dofs, first = np.unique(dofs, return_index=True)
+    if not holds:
+        return Constraints(dofs, vals[first], frames)
+    where = [np.searchsorted(dofs, h.dofs) for h in holds]
+
+    def relinearise(u):
+        fr = dict(frames)
+        dv = np.zeros(len(dofs))
+        for h, at in zip(holds, where, strict=True):
+            dv[at] = _corrections(h, X, u, fr)
+        return fr, dv
+
+    return Constraints(dofs, vals[first], frames, relinearise)
+
+
+def _update(walls, active, X, u, f_int, opt, penetration):
+    """New active sets, and whether anything changed; records how deep entering nodes were."""
+    x = X + u.reshape(-1, 2)
+    changed = False
+    new = {}
+    forces = {w.label: w.normal_forces(f_int, active[w.label], x) for w in walls}
+    scale = max((np.abs(f).max(initial=0.0) for f in forces.values()), default=0.0)
+    for w in walls:
+        act = active[w.label]
+        keep = act[forces[w.label] >= -opt.force_tol * max(scale, 1e-300)]
+        inactive = np.setdiff1d(w.candidates, act)
+        gaps = w.gap(x[inactive])
+        enter = inactive[gaps < -opt.gap_tol]
+        for node, g in zip(enter, gaps[gaps < -opt.gap_tol], strict=True):
+            penetration[(w.label, int(node))] = max(-g, penetration.get((w.label, int(node)), 0))
+        nxt = np.union1d(keep, enter)
+        changed |= not np.array_equal(nxt, act)
+        new[w.label] = nxt
+    return new, changed
+
+
+def solve_with_contact(system, u0, state0, base, walls, active, newton_options=None,
+                       solver=None, options=None, start=None, event_depth=None):
+    """Converge one increment with contact; returns the NewtonResult with ``active`` (held
+    nodes per wall) and ``penetration`` ((wall, node) of each node that entered contact ->
+    how deep it had gone before being held: the driver uses it to locate contact events).
+
+    ``result.counts`` sums the Newton runs, factorisations and evaluations of every run.
+    event_depth: stop as soon as a converged run has a node that entered deeper than this (the
+    caller rejects such a step and shortens it to land on the contact event, so the runs that
+    would settle the active set first are wasted work).
+    """
+    opt = options or ActiveSetOptions()
+    X = system.mesh.nodes
+    u = u0
+    iterations = []
+    penetration = {}
+    counts = Counts()
+    retried, active0 = False, active
+    for _ in range(opt.max_changes):
+        res = newton(system, u, state0, contact_constraints(base, walls, active, X, u),
+                     options=newton_options, solver=solver, start=start)
+        iterations.extend(res.residuals)
+        counts += res.counts
+        res.counts, res.penetration, res.active = counts, penetration, active
+        if not res.converged and not retried and any(len(a) for a in active0.values()):
+            # A wall that retreated would have to pull its nodes: start again with every
+            # contact open and let the penetration test close the ones that are needed.
+            retried, u, start = True, u0, None
+            active = {k: v[:0] for k, v in active.items()}
+            continue
+        if not res.converged:
+            res.residuals = iterations
+            return res
+        active, changed = _update(walls, active, X, res.u, res.f_int, opt, penetration)
+        res.active = active
+        if event_depth is not None and max(penetration.values(), default=0.0) > event_depth:
+            res.residuals = iterations
+            return res
+        if not changed:
+            res.residuals = iterations
+            return res
+        u, start = res.u, (res.f_int, res.K)
+    res.converged = False
+    res.message = f"contact active set did not settle in {opt.max_changes} changes"
+    return res
