@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import powdercompact.solver.active_set as active_set
 import powdercompact.driver as driver_module
+import powdercompact.solver.active_set as active_set
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.cli import main
 from powdercompact.io.history import COUNTER_COLUMNS, read_history
