@@ -19,6 +19,7 @@ from powdercompact.solver.constraints import Constraints
 from powdercompact.unitcell import cell_volume, measures, particle_volume
 
 WALL_NORMALS = {"top": "z", "lateral": "r"}
+INWARD = {"top": (0.0, -1.0), "lateral": (-1.0, 0.0)}  # each wall's normal into the particle
 # the strain each wall's position stands for (H = R0 e^Ez, R = R0 e^Er): (name, component of
 # the path direction (dEr, dEz))
 WALL_STRAINS = {"top": ("Ez", 1), "lateral": ("Er", 0)}
@@ -34,6 +35,10 @@ def symmetry_constraints(mesh, axis="axis", symmetry="symmetry") -> Constraints:
 class UnitCellModel:
     """One sphere (or cylinder) quadrant between rigid frictionless walls at H and R.
 
+    shapes: {label: (wall class, parameters)} for a wall that is not a plane (a sphere or
+    cylinder punch in place of the top wall: ContactWall.facing places its leading point at
+    the wall's position, so H is the punch's lowest point and the load paths drive it as they
+    drive the plane); a wall not named there is the unit cell's plane.
     walls: the labels among ("top", "lateral") that this scene has; both start touching the
     particle, H = R = R0 (pole and equator). axis, symmetry, surface name the mesh's node sets
     (a Rectangle's are "left", "bottom" and, for a top wall, "top").
@@ -41,7 +46,7 @@ class UnitCellModel:
 
     def __init__(self, mesh, material, *, R0=1.0, section="axisymmetric", strain="finite",
                  pressure="P0", walls=("top", "lateral"), surface="surface", axis="axis",
-                 symmetry="symmetry", H0=None):
+                 symmetry="symmetry", H0=None, shapes=None):
         unknown = set(walls) - set(WALL_NORMALS)
         if unknown:
             raise ValueError(f"unknown walls {sorted(unknown)}; allowed: top, lateral")
@@ -57,8 +62,14 @@ class UnitCellModel:
         self.equator = int(sym[np.argmax(mesh.nodes[sym, 0])])  # mid-section radius R, z = 0
         self.H0 = None if H0 is None else float(H0)
         start = {"top": self.R0 if H0 is None else float(H0), "lateral": self.R0}
-        self.walls = {label: flat_wall(label, self.surface, start[label], WALL_NORMALS[label])
+        shapes = shapes or {}
+        self.walls = {label: (flat_wall(label, self.surface, start[label], WALL_NORMALS[label])
+                              if label not in shapes else
+                              shapes[label][0].facing(label, self.surface, start[label],
+                                                      INWARD[label], **shapes[label][1]))
                       for label in walls}
+        for w in self.walls.values():
+            w.check_section(section)
 
     # -- the unit cell's names: strains <-> wall positions, and its measures ---------------------
     def positions(self, path, start, t) -> dict:

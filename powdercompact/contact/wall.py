@@ -84,6 +84,20 @@ class ContactWall(ABC):
         """"r" or "z" for a plane normal to that axis (drawn as r or z = position), else None."""
         return None
 
+    @classmethod
+    def facing(cls, label, candidates, position, normal, **params) -> ContactWall:
+        """The wall whose leading point lies at ``position`` along -normal, approaching the body
+        along ``normal`` (into the body): how a model places a wall of any shape where its
+        plane would be (the unit cell's top: normal (0, -1), position H)."""
+        raise NotImplementedError(f"{cls.__name__} cannot be placed by a model "
+                                  "(it defines no facing())")
+
+    def check_section(self, section: str) -> None:
+        """Refuse a section the shape does not exist in (a sphere needs axisymmetry)."""
+        if section not in ("axisymmetric", "plane_strain"):
+            raise ValueError(f"wall {self.label!r}: unknown section {section!r}; allowed: "
+                             "axisymmetric, plane_strain")
+
     def describe(self) -> str:
         return f"{self.name} wall {self.label!r} at {self.position:.6g}"
 
@@ -108,6 +122,10 @@ class PlaneWall(ContactWall):
         # an axis normal is kept exact so that the held dof is the global one
         self.n = np.where(np.abs(n) < AXIS_TOL, 0.0, n)
         self.origin = np.asarray(origin, dtype=np.float64).reshape(2)
+
+    @classmethod
+    def facing(cls, label, candidates, position, normal, **params):
+        return cls(label, candidates, position, normal=normal, **params)
 
     @property
     def axis(self):
@@ -162,6 +180,14 @@ class CircleWall(ContactWall):
             raise ValueError(f"wall {label!r}: radius must be a positive length, got {radius!r}")
         self.origin = np.asarray(origin, dtype=np.float64).reshape(2)
 
+    @classmethod
+    def facing(cls, label, candidates, position, normal, radius, **params):
+        """The disk's nearest point at ``position`` along -normal: centre (position + radius)
+        (-normal), moving along -normal."""
+        back = -_unit(normal, "normal", label)
+        return cls(label, candidates, position, radius=radius, origin=back * float(radius),
+                   direction=back, **params)
+
     def centre(self, position=None) -> np.ndarray:
         s = self.position if position is None else float(position)
         return self.origin + s * self.direction
@@ -192,7 +218,8 @@ class CircleWall(ContactWall):
         return float((b[ok] - np.sqrt(disc[ok])).max())
 
     def check_section(self, section: str, axis_r: float = 0.0) -> None:
-        """A sphere lives in axisymmetry centred on the axis; a cylinder in plane strain."""
+        """A sphere lives in axisymmetry, centred on the axis and moving along it; a cylinder
+        in plane strain."""
         if section != self.section:
             raise ValueError(f"wall {self.label!r}: a {self.name} needs section = "
                              f"{self.section!r}, the scene's is {section!r}")

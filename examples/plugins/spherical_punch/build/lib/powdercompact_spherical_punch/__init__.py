@@ -1,0 +1,1 @@
+"""A spherical punch for powdercompact, written against the ContactWall protocol only."""
