@@ -44,24 +44,26 @@ def _hold(wall, nodes, X, u_lin, frames):
     New normal frames are added to ``frames``."""
     x = X[nodes] + u_lin
     g, n = wall.gap(x), wall.normal(x)
-    dofs = np.empty(len(nodes), dtype=np.int64)
-    mode = np.empty(len(nodes), dtype=np.int64)
-    vals = np.empty(len(nodes))
-    for j, (i, ni) in enumerate(zip(nodes.tolist(), n, strict=True)):
-        lin = u_lin[j] if np.ndim(u_lin) else np.zeros(2)
-        if i in frames:
-            proj = frames[i] @ ni
-            k = int(np.argmax(np.abs(proj)))
-            if abs(abs(proj[k]) - 1.0) > FRAME_TOL:
-                raise ValueError(f"{wall.describe()}: its normal {tuple(ni)} at node {i} is not "
-                                 "an axis of the node's frame (another condition holds it)")
-            dofs[j], mode[j], vals[j] = 2 * i + k, 2, (frames[i] @ lin)[k] - g[j] / proj[k]
-        elif ni[0] == 0.0 or ni[1] == 0.0:
-            k = 0 if ni[1] == 0.0 else 1
-            dofs[j], mode[j], vals[j] = 2 * i + k, 0, lin[k] - g[j] / ni[k]
-        else:
-            frames[i] = normal_frame(ni)
-            dofs[j], mode[j], vals[j] = 2 * i, 1, ni @ lin - g[j]
+    lin = np.broadcast_to(u_lin, x.shape)
+    framed = np.fromiter((i in frames for i in nodes.tolist()), dtype=bool, count=len(nodes))
+    aligned = ~framed & ((n[:, 0] == 0.0) | (n[:, 1] == 0.0))
+    own = ~framed & ~aligned
+    k = np.where(n[:, 1] == 0.0, 0, 1)
+    rows = np.arange(len(nodes))
+    dofs = 2 * nodes + np.where(aligned, k, 0)
+    mode = np.where(aligned, 0, 1)
+    vals = np.where(aligned, lin[rows, k] - g / np.where(aligned, n[rows, k], 1.0),
+                    np.einsum("ij,ij->i", n, lin) - g)
+    frames.update({i: normal_frame(ni) for i, ni in zip(nodes[own].tolist(), n[own],
+                                                       strict=True)})
+    for j in np.nonzero(framed)[0]:  # a node another condition already holds in its frame
+        i = int(nodes[j])
+        proj = frames[i] @ n[j]
+        kj = int(np.argmax(np.abs(proj)))
+        if abs(abs(proj[kj]) - 1.0) > FRAME_TOL:
+            raise ValueError(f"{wall.describe()}: its normal {tuple(n[j])} at node {i} is not "
+                             "an axis of the node's frame (another condition holds it)")
+        dofs[j], mode[j], vals[j] = 2 * i + kj, 2, (frames[i] @ lin[j])[kj] - g[j] / proj[kj]
     return _Hold(wall, nodes, dofs, mode), vals
 
 
