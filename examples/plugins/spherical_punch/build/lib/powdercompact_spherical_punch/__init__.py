@@ -1,1 +1,0 @@
-"""A spherical punch for powdercompact, written against the ContactWall protocol only."""
