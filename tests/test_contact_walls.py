@@ -107,11 +107,11 @@ def _grid(fine=0.08, cells=40, growth=1.25):
     return t
 
 
-def _graded_block(section):
-    """The block [0, 1]^2 (Q4), fine near the contact corner (0, 1) and coarse away from it;
-    rollers on the axis / symmetry plane r = 0 and on the base z = 0. The candidate surface
-    is the top, ordered from r = 0 outwards."""
-    t = _grid()
+def _graded_block(section, t=None):
+    """The block [0, 1]^2 (Q4) on the grid t (default :func:`_grid`) in both directions, fine
+    near the contact corner (0, 1); rollers on the axis / symmetry plane r = 0 and on the base
+    z = 0. The candidate surface is the top, ordered from r = 0 outwards."""
+    t = _grid() if t is None else t
     X = np.stack(np.meshgrid(t, 1.0 - t[::-1], indexing="ij"), axis=-1)  # (Ni, Nj, 2)
     nodes, cells, ids = grid_mesh(X, "Q4")
     sets = {"left": ids[0, :], "bottom": ids[:, 0], "top": ids[:, -1], "right": ids[-1, :]}
@@ -184,3 +184,21 @@ def test_a_sphere_must_sit_on_the_axis_and_a_cylinder_in_plane_strain():
         SphereWall("p", [0], 1.0, radius=1.0, origin=(0.5, 0.0)).check_section("axisymmetric")
     with pytest.raises(ValueError, match="plane_strain"):
         CylinderWall("p", [0], 1.0, radius=1.0).check_section("axisymmetric")
+
+
+def test_a_curved_wall_holds_its_nodes_exactly_on_its_surface():
+    """A cylinder pressed 3e-3 into a coarse plane-strain block: with the holds re-linearised
+    every held node lies on the circle to 1e-12 (measured: 0.0; holds linearised only once, at
+    the start, leave them 5e-10 off it), none pulls, no free node penetrates, and the held
+    nodes slid along the surface (u_r up to 2.9e-4)."""
+    system, base, top = _graded_block("plane_strain", _grid(0.08, 8, 1.6))
+    wall = CylinderWall("punch", top, 2.0 - 3e-3, radius=RHO)
+    res = _run(system, base, [wall], [(2.0 - 3e-3,)])
+    x = system.mesh.nodes + res.u.reshape(-1, 2)
+    held = res.active["punch"]
+    free = np.setdiff1d(top, held)
+    assert len(held) >= 3
+    assert np.abs(wall.gap(x[held])).max() <= 1e-12
+    assert wall.normal_forces(res.f_int, held, x).min() >= 0.0
+    assert wall.gap(x[free]).min() >= -1e-10
+    assert np.abs(res.u.reshape(-1, 2)[held[1:], 0]).min() > 0.0
