@@ -64,8 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="continue the run in DIR (killed or interrupted) from its last "
                        "checkpoint; give the same SCENE")
 
-    check = sub.add_parser("check", help="validate a scene and print what it would run")
-    check.add_argument("scene", type=Path, metavar="SCENE.toml")
+    check = sub.add_parser("check", help="validate a scene and print what it would run; "
+                           "without a scene, list what is installed")
+    check.add_argument("scene", type=Path, metavar="SCENE.toml", nargs="?")
 
     sub.add_parser("models", help="list the installed comparator models")
 
@@ -197,7 +198,13 @@ def _not_a_file(out: Path) -> None:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    """Everything ``run`` does before its first increment (the model built), then a summary."""
+    """Everything ``run`` does before its first increment (the model built), then a summary;
+    without a scene, the materials, load paths, walls and comparators installed."""
+    if args.scene is None:
+        from powdercompact.installed import installed_table
+
+        print(installed_table(), end="")
+        return 0
     scene = _load(args.scene)
     from powdercompact.runner.preflight import prepare
 
@@ -329,9 +336,9 @@ def summary(scene: Scene) -> list[str]:
              f", file {g.file}" if g.kind == "mesh" else "")
     mesh = {"rectangle": f"{m.nx} x {m.ny}", "mesh": "from file"}.get(
         g.kind, f"level {m.level}, grading {m.grading:g}")
-    stages = [f"  {n}. {s.kind}"
-              + (f" (psi = {s.psi_pi:g} pi)" if s.kind == "proportional" else "")
-              + (f" to {s.stop[0][3:]} = {s.stop[1]:g}" if s.stop else " to zero load")
+    stages = [f"  {n}. {s.load_path().describe()}"
+              + (f" to {s.stop[0][3:]} = {s.stop[1]:g}" if s.stop
+                 else " to zero load" if s.path_class.force_controlled else "")
               for n, s in enumerate(scene.stages, 1)]
     vtk = [f"every {out.vtk_every} increments"] if out.vtk_every else []
     vtk += [f"at Ez {', '.join(f'{e:g}' for e in out.vtk_at_Ez)}"] if out.vtk_at_Ez else []
@@ -342,8 +349,9 @@ def summary(scene: Scene) -> list[str]:
                                           if scene.scene.description else ""),
         f"geometry   {g.kind}, {g.section}, R0 = {g.radius:g}{shape}",
         f"mesh       {m.element}/{m.pressure}, {mesh}",
-        f"material   {mat.model}: E = {mat.E:g}, nu = {mat.nu:g}, sigma_y = {mat.sigma_y:g}, "
-        f"hardening = {mat.hardening:g}",
+        f"material   {mat.model}: " + ", ".join(f"{k} = {v:g}" for k, v in
+                                                mat.parameters.model_dump().items()
+                                                if isinstance(v, int | float)),
         f"kinematics {scene.kinematics.strain} strain",
         f"walls      {', '.join(scene.walls()) or 'none'}",
         "load", *stages,

@@ -27,11 +27,28 @@ log = logging.getLogger(__name__)
 def strains_at(path, start, t) -> str:
     """The driven strains at control ``t`` of ``path`` from ``start`` = (Er, Ez), as the user
     reads them ("Ez = -0.0263"; both strains when both walls are driven)."""
-    dEr, dEz = path.direction()
-    Er, Ez = start[0] + t * dEr, start[1] + t * dEz
+    Er, Ez = path.strains(start, t)
     parts = ([f"Ez = {Ez:.4g}"] if "top" in path.walls else []) + (
         [f"Er = {Er:.4g}"] if "lateral" in path.walls else [])
     return ", ".join(parts) or f"Ez = {Ez:.4g}"
+
+
+@dataclass
+class _Shorten:
+    """An attempt not made: the step is to end at ``retry_factor`` of itself (a turning point)."""
+
+    retry_factor: float
+    message: str
+    converged: bool = False
+
+
+def _next_turn(path, t, dt):
+    """A _Shorten when the step t -> t + dt passes one of the path's breakpoints, else None."""
+    tol = 1e-12 * max(abs(t), 1.0)
+    for b in path.breakpoints():
+        if t + tol < b < t + dt - tol:
+            return _Shorten((b - t) / dt, f"landing on the path's turning point at t = {b:.6g}")
+    return None
 
 
 @dataclass
@@ -210,12 +227,15 @@ class Driver:
         # a restart inside the stage keeps the stage's own start (its density included)
         rho0 = (float(resume["start_density"]) if resume is not None and "start_density" in resume
                 else float(self.committed_measures()["density"]))
-        t_end = stop.t_end(path, start, start_density=rho0)
+        t_end = stop.t_end(path, start, start_density=rho0, section=m.section)
         lander = Lander(lambda t, dt: self.trial(path, start, t, dt))
         self.landers.append(lander)
         ended = {}
 
         def attempt(t, dt):
+            turn = _next_turn(path, t, dt)
+            if turn is not None:  # land on the path's turning point first
+                return turn
             targets = [stop.landing] if stop.landing is not None else []
             for obs in self.observers:
                 targets += getattr(obs, "landing_targets", lambda: [])()

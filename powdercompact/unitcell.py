@@ -33,6 +33,23 @@ def density_at(Er: float, Ez: float, section: str = "axisymmetric", fill: float 
     return fill * particle_volume(1.0, section) / cell_volume(math.exp(Er), math.exp(Ez), section)
 
 
+def density_rate(dEr: float, dEz: float, section: str = "axisymmetric") -> float:
+    """d ln(density) along the strain direction (dEr, dEz) (per unit of it): -(2 dEr + dEz) for
+    the sphere's cell, -(dEr + dEz) for the cylinder's (the logarithm of eq. 1)."""
+    return -(2.0 * dEr + dEz) if section == "axisymmetric" else -(dEr + dEz)
+
+
+def mean_and_deviatoric(Sz, Sr):
+    """(Sm, S) = ((2 Sr + Sz) / 3, Sz - Sr): the macroscopic mean stress and the deviatoric
+    measure of the axisymmetric cell (docs/theory.md section 9)."""
+    return (2.0 * Sr + Sz) / 3.0, Sz - Sr
+
+
+def axial_and_radial(Sm, S):
+    """(Sz, Sr) = (Sm + 2 S / 3, Sm - S / 3): the inverse of :func:`mean_and_deviatoric`."""
+    return Sm + 2.0 * S / 3.0, Sm - S / 3.0
+
+
 def contact_extent(coord, gap, active_mask):
     """Contact edge between the last node in contact and the first one out, from the gap.
 
@@ -100,5 +117,6 @@ def _axisymmetric_stresses(R0, H, R, a, b, Lz, Lr):
     pr = Lr / Ar if b > 0 else np.nan
     Sz = Lz / (np.pi * R**2)
     Sr = Lr / (4.0 * np.pi * R * H)
-    return {"pz": pz, "pr": pr, "Sz": Sz, "Sr": Sr, "Sm": (2.0 * Sr + Sz) / 3.0, "S": Sz - Sr,
+    Sm, S = mean_and_deviatoric(Sz, Sr)
+    return {"pz": pz, "pr": pr, "Sz": Sz, "Sr": Sr, "Sm": Sm, "S": S,
             "Az_A0": Az / A0, "Ar_A0": Ar / A0, "As": (Ar + 2.0 * Az) / A0}

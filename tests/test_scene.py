@@ -17,10 +17,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from powdercompact.scene import (
-    _TABLES,
     VTK_FIELDS,
     Scene,
     SceneError,
+    keys_by_table,
     load_scene,
 )
 
@@ -162,8 +162,8 @@ def test_messages_in_toml_terms():
     lines = problems(stages({"kind": "closed_die", "to_Ez": -0.1}, {"kind": "isostatik"})
                      | {"stepping": {"max_increment": -1.0}})
     assert "[stepping] max_increment: must be > 0 (got -1.0)" in lines
-    assert ("[load.stage 2] kind: unknown 'isostatik'; allowed: uniaxial, closed_die, isostatic, "
-            "proportional, radial, unload") in lines
+    assert ("[load.stage 2] kind: unknown 'isostatik' (did you mean 'isostatic'?); allowed: "
+            "closed_die, isostatic, proportional, radial, uniaxial, unload") in lines
 
 
 @pytest.mark.parametrize("data, needle", [
@@ -276,8 +276,9 @@ def test_closed_die_limit_is_ln_two_thirds():
     ({"kind": "uniaxial"}, "[load.stage 1] stop key: give exactly one of to_Ez"),
     ({"kind": "uniaxial", "to_Ez": -0.1, "to_density": 0.7}, "[load.stage 1] stop key: give "
                                                              "exactly one"),
-    ({"kind": "proportional", "to_Ez": -0.1}, "[load.stage 1] psi_pi: required"),
-    ({"kind": "isostatic", "psi_pi": 1.25, "to_Ez": -0.1}, "[load.stage 1] psi_pi: only for"),
+    ({"kind": "proportional", "to_Ez": -0.1}, "[load.stage 1] psi_pi: missing (required)"),
+    ({"kind": "isostatic", "psi_pi": 1.25, "to_Ez": -0.1},
+     '[load.stage 1] psi_pi: only for kind = "proportional"'),
     ({"kind": "proportional", "psi_pi": 1.0, "to_Ez": -0.1}, "[load.stage 1] to_Ez: Ez is held "
                                                              "fixed"),
     ({"kind": "proportional", "psi_pi": 1.5, "to_Er": -0.1}, "[load.stage 1] to_Er: Er is held "
@@ -346,8 +347,8 @@ def test_any_element_may_go_without_pressure():
     (with_(geometry={"kind": "cylinder", "section": "axisymmetric"}), "[geometry] section: a "
                                                                       "circular cylinder"),
     (with_(mesh={"nx": 4}), '[mesh] nx: has no effect with geometry kind = "sphere"'),
-    (with_(material={"model": "elastic", "hardening": 1.0}), "[material] hardening: an "
-                                                             "\"elastic\" material"),
+    (with_(material={"model": "elastic", "hardening": 1.0}), "[material] hardening: only for "
+                                                             "model = \"j2\""),
     (with_(material={"model": "neo_hooke"}), "[material] model: unknown 'neo_hooke'; allowed:"),
 ], ids=["missing-file", "no-file", "no-section", "file-on-sphere", "no-height",
         "sphere-plane", "cylinder-axi", "idle-nx", "idle-hardening", "unknown-model"])
@@ -387,9 +388,10 @@ def test_missing_scene_file_is_file_not_found(tmp_path):
 
 # --- nothing but SceneError gets out -------------------------------------------------------
 
-KNOWN = [(table, key) for table, model in _TABLES.items() if table not in ("", "load.stage")
-         for key in [f.alias or name for name, f in model.model_fields.items()]]
-STAGE_KEYS = list(_TABLES["load.stage"].model_fields)
+TABLES = keys_by_table()
+KNOWN = [(table, key) for table, keys in TABLES.items() if table not in ("", "load.stage", "load")
+         for key in keys]
+STAGE_KEYS = TABLES["load.stage"]
 SCALARS = st.one_of(
     st.none(), st.booleans(), st.integers(-10**20, 10**20), st.floats(),
     st.text(max_size=8),
@@ -401,7 +403,7 @@ JUNK = st.recursive(SCALARS, lambda inner: st.lists(inner, max_size=3)
 EDIT = st.one_of(
     st.tuples(st.sampled_from(KNOWN), JUNK),
     st.tuples(st.tuples(st.just("load.stage"), st.sampled_from(STAGE_KEYS)), JUNK),
-    st.tuples(st.tuples(st.sampled_from([t for t in _TABLES if t != ""]), st.none()), JUNK),
+    st.tuples(st.tuples(st.sampled_from([t for t in TABLES if t != ""]), st.none()), JUNK),
 )
 
 

@@ -9,7 +9,6 @@ stage that cannot reach its target (the strain limit, or the pores closed before
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,19 +45,18 @@ class StopRule:
             return True
         return self.quantity is not None and self.landing.met(m)
 
-    def t_end(self, path, start, t_max=None, start_density=None):
-        """Control length to the target from start = (Er, Ez) (and the density there)."""
+    def t_end(self, path, start, t_max=None, start_density=None, section="axisymmetric"):
+        """Control length to the target from start = (Er, Ez) (and the density there): the
+        path's own length when it has one, else what the path alone fixes (its ``length_to``),
+        else ``t_max``."""
         t_max = T_MAX if t_max is None else t_max
-        dEr, dEz = path.direction()
-        if self.quantity == "Ez" and dEz != 0:
-            return (self.target - start[1]) / dEz
-        if self.quantity == "Er" and dEr != 0:
-            return (self.target - start[0]) / dEr
-        if (self.quantity == "density" and set(path.walls) == {"top", "lateral"}
-                and start_density is not None):
-            # ln(density) falls by (2 dEr + dEz) per unit t along the path (eq. 1)
-            return math.log(self.target / start_density) / -(2 * dEr + dEz)
-        return t_max
+        own = path.length()
+        if own is not None:
+            return own
+        if self.quantity is None:
+            return t_max
+        length = path.length_to(self.quantity, self.target, start, start_density, section)
+        return t_max if length is None else length
 
     def short_of_target(self, m: dict, initial_density: float) -> str | None:
         """Why a stage must end before its target at measures ``m`` (None: it may go on).

@@ -11,10 +11,11 @@ from abc import ABC, abstractmethod
 from typing import ClassVar, NamedTuple
 
 import numpy as np
+from pydantic import Field
 
 from powdercompact.errors import PowderCompactError
 from powdercompact.materials.tensors import ddot, from_eig, sym_eig
-from powdercompact.registry import Registry
+from powdercompact.registry import Declares, Parameters, Registry
 
 
 class MaterialParameterError(PowderCompactError, ValueError):
@@ -89,10 +90,27 @@ def equivalent_plastic_strain(state) -> np.ndarray:
     return np.sqrt(2.0 / 3.0 * ddot(eps_p, eps_p))
 
 
-class Material(ABC):
-    """Isotropic material with elastic constants E, nu; subclasses give the deviatoric update."""
+class ElasticParameters(Parameters):
+    """The [material] keys of every isotropic material: E and nu."""
+
+    E: float = Field(1000.0, ge=1e-6, le=1e15, description="Young's modulus")
+    nu: float = Field(0.3, ge=-0.99, le=0.4999, description="Poisson's ratio")
+
+
+class Material(Declares, ABC):
+    """Isotropic material with elastic constants E, nu; subclasses give the deviatoric update.
+
+    ``Parameters`` declares the [material] keys the class takes (besides ``model``, its
+    registered name); the scene validates them and builds it with ``from_parameters``.
+    """
 
     name: ClassVar[str]
+    Parameters: ClassVar[type[Parameters]] = ElasticParameters
+
+    @classmethod
+    def perfectly_plastic(cls, params: Parameters) -> bool:
+        """Whether the limit-analysis bounds of a rigid-perfectly-plastic solid hold."""
+        return False
 
     def __init__(self, E, nu):
         self.G, self.K, self.lam = elastic_constants(E, nu)

@@ -10,8 +10,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from pydantic import Field
 
-from powdercompact.materials.base import MATERIALS, Material, Response
+from powdercompact.materials.base import MATERIALS, ElasticParameters, Material, Response
 from powdercompact.materials.section import (
     block_trial,
     principal_stress_to_P,
@@ -63,11 +64,24 @@ def piola_response(Finv, A, tau, C):
     return P, dP
 
 
+class ElasticUnitParameters(ElasticParameters):
+    """E, nu and an optional stress unit sigma_y for the *_sy columns (1 when not given)."""
+
+    sigma_y: float | None = Field(None, ge=1e-12, le=1e15,
+                                  description="the unit of the *_sy columns (no yield)")
+
+
 @MATERIALS.register
 class LinearElastic(Material):
     """s = 2G dev(eps) at small strain; tau_dev = 2G dev(1/2 ln b), b = F F^T at finite strain."""
 
     name = "elastic"
+    Parameters = ElasticUnitParameters
+
+    def __init__(self, E, nu, sigma_y=None):
+        super().__init__(E, nu)
+        if sigma_y is not None:  # only the unit of the normalised stresses
+            self.sigma_y = float(sigma_y)
 
     def initial_state(self, shape):
         """Only "eps_p", always zero, so that every material exposes its plastic strain."""

@@ -10,8 +10,14 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from pydantic import Field, model_validator
 
-from powdercompact.materials.base import Material, Response, check_parameter
+from powdercompact.materials.base import (
+    ElasticParameters,
+    Material,
+    Response,
+    check_parameter,
+)
 from powdercompact.materials.tensors import I4_DEV, ddot, dev, dyad
 
 
@@ -101,12 +107,43 @@ def consistent_tangent(s_trial, q_trial, dgamma, beta, plastic, G, H):
     return tangent
 
 
+YIELD_STRAIN = (1e-6, 1.0)  # allowed sigma_y / E
+
+
+class J2Parameters(ElasticParameters):
+    """[material] keys of J2: E, nu, sigma_y and the linear hardening modulus H."""
+
+    sigma_y: float = Field(1.0, ge=1e-12, le=1e15,
+                           description="initial yield stress; the unit of the *_sy columns")
+    hardening: float = Field(0.0, ge=0, le=1e15,
+                             description="H of sigma_y(alpha) = sigma_y + H alpha")
+
+    @model_validator(mode="after")
+    def _ratios(self) -> J2Parameters:
+        problems = []
+        if not YIELD_STRAIN[0] <= self.sigma_y / self.E <= YIELD_STRAIN[1]:
+            problems.append(f"sigma_y: sigma_y / E must lie in {YIELD_STRAIN[0]:g}..."
+                            f"{YIELD_STRAIN[1]:g} (got {self.sigma_y / self.E:.3g}); only the "
+                            "ratio matters, and outside it the force floors lose their meaning")
+        if self.hardening > self.E:
+            problems.append(f"hardening: must be <= E (got {self.hardening!r} > {self.E!r})")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+
 class J2SmallStrain(Material):
     """J2 parameters, state and the small-strain update; J2 (j2_finite) adds the finite-strain one.
 
     Parameters E, nu, sigma_y and hardening = H (the same names as the scene's [material]).
     State: "eps_p" (..., 3, 3) plastic strain, "alpha" (...) accumulated equivalent plastic strain.
     """
+
+    Parameters = J2Parameters
+
+    @classmethod
+    def perfectly_plastic(cls, params) -> bool:
+        return params.hardening == 0
 
     def __init__(self, E, nu, sigma_y, hardening=0.0):
         super().__init__(E, nu)

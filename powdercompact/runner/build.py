@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
 
 from powdercompact.errors import PowderCompactError
+from powdercompact.loadpaths.stops import StopRule, stop_rule
 
 SURFACE_SETS = ("axis", "symmetry", "surface")
 
@@ -94,18 +94,11 @@ def _file_mesh(path, element):
 
 
 def build_material(scene):
-    """The registered material with the [material] parameters its constructor accepts."""
-    from powdercompact.materials import MATERIALS
-
+    """The registered material of [material], built from the parameters it declares."""
     spec = scene.material
-    cls = MATERIALS.get(spec.model)
-    params = inspect.signature(cls).parameters
-    takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
-    kwargs = {k: getattr(spec, k) for k in ("E", "nu", "sigma_y", "hardening")
-              if takes_any or k in params}
     try:
-        return cls(**kwargs)
-    except TypeError as exc:
+        return spec.build()
+    except (TypeError, ValueError) as exc:
         raise ModelBuildError(f"[material] model {spec.model!r}: {exc}") from None
 
 
@@ -119,15 +112,10 @@ def build_model(scene):
 
 
 def build_stage(stage):
-    """(LoadPath, StopRule) of one [[load.stage]]; an unload stage gets an empty stop rule."""
-    from powdercompact import loadpaths as lp
-
-    paths = {"uniaxial": lp.Uniaxial, "closed_die": lp.ClosedDie, "isostatic": lp.Isostatic,
-             "radial": lp.RadialCompression, "unload": lp.Unload}
-    path = (lp.Proportional(stage.psi_pi * math.pi) if stage.kind == "proportional"
-            else paths[stage.kind]())
+    """(LoadPath, StopRule) of one [[load.stage]]: the registered path of its kind, built from
+    the keys it declares; a stage without a stop key gets an empty stop rule."""
     stop = stage.stop
-    return path, (lp.stop_rule(**{stop[0]: stop[1]}) if stop else lp.StopRule())
+    return stage.load_path(), (stop_rule(**{stop[0]: stop[1]}) if stop else StopRule())
 
 
 def build_stages(scene):

@@ -23,7 +23,7 @@ def vtk_observer(scene, directory, resume):
 
 
 def stage_label(stage) -> str:
-    what = f"proportional psi = {stage.psi_pi:g} pi" if stage.kind == "proportional" else stage.kind
+    what = stage.load_path().describe()
     stop = stage.stop
     return what + (f" to {stop[0][3:]} = {stop[1]:g}" if stop else " to zero load")
 
@@ -35,7 +35,8 @@ def stage_span(driver, path, stop):
     m = driver.committed_measures()
     try:
         return float(abs(stop.t_end(path, (float(m["Er"]), float(m["Ez"])),
-                                    start_density=float(m["density"]))))
+                                    start_density=float(m["density"]),
+                                    section=driver.model.section)))
     except (KeyError, TypeError, ValueError, ZeroDivisionError):
         return None
 

@@ -12,6 +12,7 @@ alone: density = (2/3) exp(-(2 Er + Ez)) (eq. 1; docs/theory.md section 9). The 
 units, defaults and ranges is docs/scene.md.
 """
 
+from powdercompact.loadpaths.paths import STOP_KEYS
 from powdercompact.scene.base import INITIAL_DENSITY
 from powdercompact.scene.errors import SceneError, describe
 from powdercompact.scene.geometry import (
@@ -24,14 +25,14 @@ from powdercompact.scene.geometry import (
 )
 from powdercompact.scene.loading import load_scene
 from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
-from powdercompact.scene.model import _TABLES, NEEDS_LATERAL, NEEDS_TOP, Scene, SceneInfo
+from powdercompact.scene.model import Scene, SceneInfo, keys_by_table
 from powdercompact.scene.output import VTK_FIELDS, Output
-from powdercompact.scene.stages import ALLOWED_STOPS, FIXED_PSI_PI, STOP_KEYS, Load, Stage
+from powdercompact.scene.stages import Load, Stage
 from powdercompact.scene.stepping import Stepping
 
 __all__ = [
-    "ALLOWED_STOPS", "DEFAULT_PRESSURE", "ELEMENT_PRESSURE", "FIXED_PSI_PI", "INITIAL_DENSITY",
-    "MESH_KEYS_USED", "MIXED_PAIRS", "NEEDS_LATERAL", "NEEDS_TOP", "STOP_KEYS", "VTK_FIELDS",
-    "_TABLES", "Geometry", "Kinematics", "Load", "MaterialSpec", "MeshSpec", "Output", "Scene",
-    "SceneError", "SceneInfo", "Stage", "Stepping", "Walls", "describe", "load_scene",
+    "DEFAULT_PRESSURE", "ELEMENT_PRESSURE", "INITIAL_DENSITY", "MESH_KEYS_USED", "MIXED_PAIRS",
+    "STOP_KEYS", "VTK_FIELDS", "Geometry", "Kinematics", "Load", "MaterialSpec", "MeshSpec",
+    "Output", "Scene", "SceneError", "SceneInfo", "Stage", "Stepping", "Walls", "describe",
+    "keys_by_table", "load_scene",
 ]

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel
+
+from powdercompact.registry import Parameters
 
 INITIAL_DENSITY = 2.0 / 3.0
 
 
-class _Table(BaseModel):
-    """Base of every scene table: unknown keys refused, no type coercion, finite numbers."""
-
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+class _Table(Parameters):
+    """Base of every scene table: unknown keys refused, no type coercion, finite numbers (the
+    rules of every declared parameter set)."""
 
 
 def _given(model: BaseModel, key: str) -> bool:

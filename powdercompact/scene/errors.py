@@ -37,12 +37,16 @@ _COMPARE = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
             "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}
 
 
-def describe(exc: ValidationError) -> list[str]:
-    """One line per problem: ``[table] key: what is wrong (got value)``."""
+def describe(exc: ValidationError, root: type[BaseModel], tables: bool = True) -> list[str]:
+    """One line per problem: ``[table] key: what is wrong (got value)``.
+
+    ``root`` is the model validated (the Scene, or a registered class's Parameters); with
+    ``tables`` False every location is a key of ``root`` and the lines read ``key: ...``.
+    """
     lines = []
     for err in exc.errors():
-        table, key = _where(err["loc"])
-        for text in _message(err, table).splitlines():
+        table, key = _where(err["loc"]) if tables else ("", _key(list(err["loc"])))
+        for text in _message(err, root):
             lines.append(_join(table, key, text, custom=err["type"] == "value_error"))
     return lines
 
@@ -50,7 +54,7 @@ def describe(exc: ValidationError) -> list[str]:
 def _join(table: str, key: str, text: str, custom: bool) -> str:
     # A validator's own lines start with their key (or a whole table path at the top level).
     if key:
-        return f"{table} {key}: {text}"
+        return f"{table} {key}: {text}" if table else f"{key}: {text}"
     if custom:
         return f"{table} {text}" if table else text
     return f"{table}: {text}" if table else f"the scene {text}"
@@ -65,22 +69,39 @@ def _where(loc: tuple) -> tuple[str, str]:
     if parts[:1] == ["stage"] and len(parts) > 1 and isinstance(parts[1], int):
         table += f".stage {parts[1] + 1}"
         parts = parts[2:]
+    return f"[{table}]", _key(parts)
+
+
+def _key(parts: list) -> str:
     key = ""
     for p in parts:
         key += f" (item {p + 1})" if isinstance(p, int) else ("." if key else "") + str(p)
-    return f"[{table}]", key
+    return key
 
 
-def _model_at(loc: tuple) -> tuple[type[BaseModel] | None, str | None]:
-    """The table model holding the last key of ``loc``, and that key."""
-    from powdercompact.scene.model import _TABLES  # model.py imports this module
+def _nested(annotation: Any) -> type[BaseModel] | None:
+    """The model inside a field's annotation (``Stage`` of ``list[Stage]``, ``X | None``)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in get_args(annotation):
+        found = _nested(arg)
+        if found is not None:
+            return found
+    return None
 
+
+def _model_at(root: type[BaseModel], loc: tuple) -> tuple[type[BaseModel] | None, str | None]:
+    """The table model holding the last key of ``loc`` (walking the fields from ``root``),
+    and that key."""
+    model = root
     names = [p for p in loc if isinstance(p, str)]
-    for cut in range(len(names), -1, -1):
-        model = _TABLES.get(".".join(names[:cut]))
-        if model is not None:
-            return model, (names[cut] if cut < len(names) else None)
-    return None, None
+    for i, name in enumerate(names):
+        field = next((f for n, f in model.model_fields.items() if (f.alias or n) == name), None)
+        inner = _nested(field.annotation) if field is not None else None
+        if inner is None:
+            return model, name if i == len(names) - 1 else None
+        model = inner
+    return model, None
 
 
 def _keys(model: type[BaseModel]) -> list[str]:
@@ -112,13 +133,17 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _message(err: dict, table: str) -> str:
+def _message(err: dict, root: type[BaseModel]) -> list[str]:
+    return _text(err, root).splitlines()
+
+
+def _text(err: dict, root: type[BaseModel]) -> str:
     kind, loc, got = err["type"], err["loc"], err.get("input")
     ctx = err.get("ctx") or {}
     if kind == "value_error":
         return str(ctx.get("error", err["msg"]))
     if kind == "extra_forbidden":
-        model, key = _model_at(loc[:-1])
+        model, key = _model_at(root, loc[:-1])
         allowed = _keys(model) if model else []
         what = "table" if len(loc) == 1 else "key"
         near = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
@@ -141,7 +166,7 @@ def _message(err: dict, table: str) -> str:
     if kind == "missing":
         if loc[-1:] in (("load",), ("stage",)):
             return "missing: a scene needs at least one [[load.stage]] table"
-        allowed = _choices(*_model_at(loc))
+        allowed = _choices(*_model_at(root, loc))
         return "missing (required)" + (f"; allowed: {', '.join(allowed)}" if allowed else "")
     if kind == "string_too_long":
         return f"must be at most {ctx.get('max_length')} characters long (got {len(got)})"

@@ -4,54 +4,29 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field
 
+from powdercompact.materials import MATERIALS, Material
 from powdercompact.scene.base import _Table
+from powdercompact.scene.plugins import DeclaredTable
 
 
-def _material_names() -> tuple[str, ...]:
-    """Names in the material registry, or the built-ins while the registry is not there."""
-    try:
-        from powdercompact.materials import MATERIALS
+class MaterialSpec(DeclaredTable):
+    """[material]: ``model`` names a registered material; its other keys are the ones that
+    material declares (its ``Parameters``), validated and filled with their defaults."""
 
-        names = tuple(MATERIALS.names())
-    except (ImportError, AttributeError):
-        names = ()
-    return names or ("elastic", "j2")
+    registry = MATERIALS
+    selector = "model"
+    model: str = Field("j2", min_length=1, max_length=200)
 
+    @property
+    def material_class(self) -> type[Material]:
+        return self.registered_class
 
-YIELD_STRAIN = (1e-6, 1.0)  # allowed sigma_y / E
-
-
-class MaterialSpec(_Table):
-    model: str = Field("j2", max_length=200)
-    E: float = Field(1000.0, ge=1e-6, le=1e15)
-    nu: float = Field(0.3, ge=-0.99, le=0.4999)
-    sigma_y: float = Field(1.0, ge=1e-12, le=1e15)
-    hardening: float = Field(0.0, ge=0, le=1e15)
-
-    @field_validator("model")
-    @classmethod
-    def _known(cls, name: str) -> str:
-        names = _material_names()
-        if name not in names:
-            raise ValueError(f"unknown {name!r}; allowed: {', '.join(names)}")
-        return name
-
-    @model_validator(mode="after")
-    def _no_idle_keys(self) -> MaterialSpec:
-        if self.model == "elastic" and self.hardening > 0:
-            raise ValueError('hardening: an "elastic" material does not yield')
-        problems = []
-        if not YIELD_STRAIN[0] <= self.sigma_y / self.E <= YIELD_STRAIN[1]:
-            problems.append(f"sigma_y: sigma_y / E must lie in {YIELD_STRAIN[0]:g}..."
-                            f"{YIELD_STRAIN[1]:g} (got {self.sigma_y / self.E:.3g}); only the "
-                            "ratio matters, and outside it the force floors lose their meaning")
-        if self.hardening > self.E:
-            problems.append(f"hardening: must be <= E (got {self.hardening!r} > {self.E!r})")
-        if problems:
-            raise ValueError("\n".join(problems))
-        return self
+    @property
+    def perfectly_plastic(self) -> bool:
+        """Whether the limit-analysis bounds of a perfectly plastic solid hold."""
+        return self.material_class.perfectly_plastic(self._params)
 
 
 class Kinematics(_Table):

@@ -6,18 +6,20 @@ from typing import Any
 
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
 
+from powdercompact.loadpaths.paths import LOADPATHS
+from powdercompact.materials import MATERIALS
 from powdercompact.scene.base import _given, _Table
-from powdercompact.scene.errors import SceneError, describe
+from powdercompact.scene.errors import SceneError, _nested, describe
 from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
 from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
 from powdercompact.scene.output import Output
+from powdercompact.scene.plugins import owners
 from powdercompact.scene.stages import Load, Stage
 from powdercompact.scene.stepping import Stepping
 from powdercompact.scene.targets import target_problems
 from powdercompact.unitcell import FULL_DENSITY, density_at
 
-NEEDS_TOP = {"uniaxial", "closed_die", "isostatic", "proportional"}
-NEEDS_LATERAL = {"closed_die", "isostatic", "proportional", "radial"}
+WITHOUT = {"top": "Sz = 0", "lateral": "Sr = 0"}  # what a path without the wall leaves free
 
 
 class SceneInfo(_Table):
@@ -49,7 +51,7 @@ class Scene(_Table):
         try:
             return super().model_validate(obj, **kwargs)
         except ValidationError as exc:
-            raise SceneError(describe(exc), context.get("source")) from None
+            raise SceneError(describe(exc, cls), context.get("source")) from None
 
     @property
     def stages(self) -> list[Stage]:
@@ -84,22 +86,24 @@ class Scene(_Table):
                 for k in ("level", "grading", "nx", "ny") if _given(self.mesh, k) and k not in uses]
 
     def _wall_problems(self) -> list[str]:
-        """Resolve the walls from the load path; refuse an explicit setting that contradicts it."""
-        kinds = [s.kind for s in self.stages]
-        many = len(kinds) > 1
+        """Resolve the walls from the load paths (the walls each declares); refuse an explicit
+        setting that contradicts them."""
+        paths = [s.load_path() for s in self.stages]
+        many = len(paths) > 1
         problems = []
-        for wall, needs, absent in (("top", NEEDS_TOP, "a radial path has no top wall (Sz = 0)"),
-                                    ("lateral", NEEDS_LATERAL,
-                                     "a uniaxial path has no lateral wall (Sr = 0)")):
-            users = [(n, k) for n, k in enumerate(kinds, 1) if k in needs]
+        for wall in ("top", "lateral"):
+            users = [(n, p) for n, p in enumerate(paths, 1) if wall in p.walls]
             given = getattr(self.walls_table, wall)
             if given is False and users:
-                n, k = users[0]
-                verb = "holds" if (wall, k) == ("lateral", "closed_die") else "drives"
-                problems.append(f"[walls] {wall} = false: {k} {verb} the {wall} wall"
+                n, p = users[0]
+                verb = "holds" if p.holds(wall) else "drives"
+                problems.append(f"[walls] {wall} = false: {p.name} {verb} the {wall} wall"
                                 + (f" (load.stage {n})" if many else ""))
             elif given is True and not users:
-                problems.append(f"[walls] {wall} = true: {absent}")
+                kinds = sorted({p.name for p in paths if not p.force_controlled})
+                problems.append(f"[walls] {wall} = true: " + (
+                    f"a {kinds[0]} path has no {wall} wall ({WITHOUT[wall]})" if len(kinds) == 1
+                    else f"no stage has a {wall} wall ({', '.join(kinds) or 'unload only'})"))
             setattr(self.walls_table, wall, bool(users))
         return problems
 
@@ -122,13 +126,23 @@ class Scene(_Table):
 
     @property
     def perfectly_plastic(self) -> bool:
-        """A J2 material without hardening (the limit-analysis bounds hold)."""
-        return self.material.model == "j2" and self.material.hardening == 0
+        """A perfectly plastic material (J2 without hardening): the limit-analysis bounds hold."""
+        return self.material.perfectly_plastic
 
 
-# The table model behind each TOML table path, for the error messages.
-_TABLES: dict[str, type[BaseModel]] = {
-    "": Scene, "scene": SceneInfo, "geometry": Geometry, "mesh": MeshSpec,
-    "material": MaterialSpec, "kinematics": Kinematics, "walls": Walls, "load": Load,
-    "load.stage": Stage, "stepping": Stepping, "output": Output,
-}
+def keys_by_table() -> dict[str, list[str]]:
+    """Every key a scene may hold, by TOML table path ("" the root): the tables' own fields
+    and, for [material] and [[load.stage]], the keys the installed classes declare."""
+    out: dict[str, list[str]] = {}
+
+    def walk(path: str, model: type[BaseModel]) -> None:
+        out[path] = [f.alias or n for n, f in model.model_fields.items()]
+        for n, f in model.model_fields.items():
+            inner = _nested(f.annotation)
+            if inner is not None:
+                walk(f"{path}.{f.alias or n}".lstrip("."), inner)
+
+    walk("", Scene)
+    for table, registry in (("material", MATERIALS), ("load.stage", LOADPATHS)):
+        out[table] += [k for k in owners(registry, "") if k not in out[table]]
+    return out

@@ -37,6 +37,10 @@ class _Path:
 
     def check(self, n: int, stage: Stage) -> list[str]:
         """Problems with stage ``n``'s target given where it starts; then move to its end."""
+        if stage.stop is None:  # a path that ends by itself: only its density bound is kept
+            self.Er = self.Ez = None
+            self.exact = False
+            return []
         key, target = stage.stop
         where = f"[load.stage {n}] {key}"
         start = {"to_Ez": self.Ez, "to_Er": self.Er, "to_density": self.density}.get(key)
@@ -50,38 +54,35 @@ class _Path:
         if key in ("to_Ez", "to_Er") and start is not None and target >= start:
             return [f"{where}: must be below the {key[3:]} where the stage starts "
                     f"({start:.4g}) (got {target!r}); compression is negative"]
-        if key == "to_Sz_sy" and stage.kind == "uniaxial" and self.perfectly_plastic:
+        path = stage.load_path()
+        if key == "to_Sz_sy" and path.walls == ("top",) and self.perfectly_plastic:
             limit = UNIAXIAL_LIMIT[self.section]
             if -target >= limit * FULL_DENSITY:
                 return [f"{where}: impossible target {target!r}: a perfectly plastic particle "
                         f"between frictionless walls carries at most Sz/sigma_y = {limit:.4g} x "
                         f"density in uniaxial compression (limit analysis); the target must be "
                         f"above {-limit * FULL_DENSITY:.4g}"]
-        if stage.psi is not None:
-            return self._along(where, stage, key, target)
-        self._free(stage.kind, key, target)
+        if path.psi is not None:
+            return self._along(where, path, key, target)
+        self._free(key, target)
         return []
 
-    def _along(self, where: str, stage: Stage, key: str, target: float) -> list[str]:
+    def _along(self, where: str, path, key: str, target: float) -> list[str]:
         """A fixed strain ratio: (Er, Ez) moves by s (cos psi, sin psi), s >= 0."""
-        psi = stage.psi * math.pi
-        c, s = (0.0 if abs(x) < 1e-12 else x for x in (math.cos(psi), math.sin(psi)))
+        c, s = path.direction()
         if (key == "to_Ez" and s == 0) or (key == "to_Er" and c == 0):
             held = key[3:]
-            return [f"{where}: {held} is held fixed on a {stage.kind} stage with psi_pi = "
-                    f"{stage.psi:g}; use another stop key"]
+            return [f"{where}: {held} is held fixed on a {path.name} stage with psi_pi = "
+                    f"{path.psi_pi:g}; use another stop key"]
         if key == "to_Sz_sy" or self.Er is None or self.Ez is None:
-            self._free(stage.kind, key, target)
+            self._free(key, target)
             return []
-        # d ln(density) / d(path length), > 0 for pi <= psi <= 3pi/2
-        rate = -(2 * c + s) if self.section == "axisymmetric" else -(c + s)
-        full = math.log(FULL_DENSITY / self.density) / rate
-        length = {"to_Ez": lambda: (target - self.Ez) / s,
-                  "to_Er": lambda: (target - self.Er) / c,
-                  "to_density": lambda: math.log(target / self.density) / rate}[key]()
+        start = (self.Er, self.Ez)
+        full = path.length_to("density", FULL_DENSITY, start, self.density, self.section)
+        length = path.length_to(key[3:], target, start, self.density, self.section)
         if key != "to_density" and self.pore and length >= full:
             limit = (self.Ez + full * s) if key == "to_Ez" else (self.Er + full * c)
-            return [f"{where}: impossible target {target!r}: this {stage.kind} stage closes the "
+            return [f"{where}: impossible target {target!r}: this {path.name} stage closes the "
                     f"pores (density {FULL_DENSITY:g}) at {key[3:]} = {limit:.4g}; the target "
                     "must be above that"]
         self.Er, self.Ez = self.Er + length * c, self.Ez + length * s
@@ -89,7 +90,7 @@ class _Path:
         self.exact = True
         return []
 
-    def _free(self, kind: str, key: str, target: float) -> None:
+    def _free(self, key: str, target: float) -> None:
         """A stage whose end is known only through its target (or not at all)."""
         ends = {"to_Ez": "Ez", "to_Er": "Er"}
         for name in ("Er", "Ez"):
@@ -105,9 +106,9 @@ def target_problems(stages, section: str = "axisymmetric", initial: float | None
     density of the undeformed cell ``initial`` (None: the exact sphere's or cylinder's)."""
     path, problems, loaded = _Path(section, initial, perfectly_plastic), [], False
     for n, stage in enumerate(stages, 1):
-        if stage.kind == "unload":
+        if stage.path_class.force_controlled:
             if not loaded:
-                problems.append(f"[load.stage {n}] kind: unload needs a compaction stage "
+                problems.append(f"[load.stage {n}] kind: {stage.kind} needs a compaction stage "
                                 "before it")
             loaded = False
             continue
