@@ -227,6 +227,7 @@ class Driver:
         # a restart inside the stage keeps the stage's own start (its density included)
         rho0 = (float(resume["start_density"]) if resume is not None and "start_density" in resume
                 else float(self.committed_measures()["density"]))
+        path.begin(start, rho0, m.section)
         t_end = stop.t_end(path, start, start_density=rho0, section=m.section)
         lander = Lander(lambda t, dt: self.trial(path, start, t, dt))
         self.landers.append(lander)

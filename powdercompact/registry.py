@@ -107,17 +107,25 @@ class Registry:
                 )
                 continue
             known = ep.name in self._entries
-            self.register(cls, ep.name, package)  # DuplicateNameError goes to the caller
+            try:
+                self.register(cls, ep.name, package)
+            except DuplicateNameError:  # refused on every look-up until one is uninstalled
+                self.reload_later()
+                raise
             if not known:
                 self._from_entry_points.add(ep.name)
 
     def reload(self) -> None:
         """Look at the installed entry points again (after installing a plugin)."""
+        self.reload_later()
+        self._load_entry_points()
+
+    def reload_later(self) -> None:
+        """Forget the entry points: the next look-up reads them again."""
         for name in self._from_entry_points:
             self._entries.pop(name, None)
         self._from_entry_points.clear()
         self._loaded = False
-        self._load_entry_points()
 
     def names(self) -> list[str]:
         self._load_entry_points()

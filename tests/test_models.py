@@ -25,7 +25,7 @@ from powdercompact.comparators import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLE_SRC = ROOT / "examples" / "plugin_example" / "src"
+EXAMPLE_SRC = ROOT / "examples" / "plugins" / "powdercompact-heckel" / "src"
 BUILTIN = {"laptev", "helle", "fleck", "gurson", "hertz"}
 
 P80 = 64 / 75  # eq. 9 at density 0.8, density_0 0.64: 3 (16/25) (0.16/0.36) = 192/225

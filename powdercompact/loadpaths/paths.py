@@ -62,6 +62,10 @@ class LoadPath(Declares, ABC):
             out["lateral"] = R0 * np.exp(Er)
         return out
 
+    def begin(self, start, density: float, section: str) -> None:
+        """Told where the stage starts (strains (Er, Ez), density, section) before it runs; a
+        path whose schedule depends on it (a turn at a density) plans it here."""
+
     def breakpoints(self) -> tuple[float, ...]:
         """Control values the stepper lands on (where the path turns); none for a straight one."""
         return ()

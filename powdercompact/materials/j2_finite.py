@@ -68,7 +68,8 @@ class J2(J2SmallStrain):
         A = np.matmul(F, Cp_inv)
         trial = log_strain(np.matmul(A, transpose(F)))
         # 2. return_mapping
-        ret = radial_return(trial.eps, state["alpha"], self.G, self.H, self.sigma_y)
+        law = self.linearised_law(trial.eps, state["alpha"])
+        ret = radial_return(trial.eps, state["alpha"], self.G, *law)
         # 3. plastic_update
         Finv = np.linalg.inv(F)
         Cp_inv_new = self._plastic_update(Finv, trial, ret, Cp_inv)
@@ -93,7 +94,8 @@ class J2(J2SmallStrain):
         return on principal values and the tangent on the section's components of F."""
         Cp_inv = state["Cp_inv"]
         trial = block_trial(F, Cp_inv)
-        ret = radial_return_principal(trial.eps, state["alpha"], self.G, self.H, self.sigma_y)
+        law = self.linearised_law(trial.eps, state["alpha"])
+        ret = radial_return_principal(trial.eps, state["alpha"], self.G, *law)
         Cp_inv_new = _plastic_update_section(trial, ret, Cp_inv)
         P = principal_stress_to_P(ret.s, trial)
         K = section_tangent(principal_tangent(ret.D3, ret.shear, trial), P, trial, section)

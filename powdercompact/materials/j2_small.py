@@ -32,6 +32,11 @@ class ReturnMap(NamedTuple):
 YIELD_TOL = 1e-10  # relative; the return leaves |q - sigma_y(alpha)| below this
 
 
+def _at(H, plastic):
+    """H at the plastic points: a scalar stays a scalar, an array (...) is masked."""
+    return H[plastic] if np.ndim(H) else H
+
+
 def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     """Box 7.3 over all points, the plastic ones picked by a mask.
 
@@ -39,7 +44,8 @@ def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     2. yield_check: phi_trial = q_trial - (sigma_y + H alpha); plastic where phi_trial exceeds
        YIELD_TOL sigma_y(alpha), so a converged point re-evaluated on its own yield surface is
        not flagged plastic or elastic at random by round-off
-    3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening),
+    3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening; H and
+       sigma_y may be arrays (...), the tangent line of a nonlinear law at each point's end),
        beta = 1 - 3G dgamma / q_trial, s = beta s_trial, alpha = alpha + dgamma
     4. consistent_tangent: eq. (7.120) without its volumetric term, N = s_trial / |s_trial|,
        D = 2G beta I_dev + 6G^2 (dgamma / q_trial - 1 / (3G + H)) N (x) N  (2G I_dev if elastic)
@@ -51,6 +57,7 @@ def radial_return(eps_e_trial, alpha, G, H, sigma_y) -> ReturnMap:
     phi_trial = q_trial - (sigma_y + H * alpha)
     plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
     # 3. return_mapping
+    H = _at(H, plastic)  # the slope at the plastic points (one per point for a nonlinear law)
     dgamma = phi_trial[plastic] / (3.0 * G + H)
     beta = np.ones_like(q_trial)
     beta[plastic] = 1.0 - 3.0 * G * dgamma / q_trial[plastic]
@@ -82,7 +89,8 @@ def radial_return_principal(eps_e_trial, alpha, G, H, sigma_y) -> PrincipalRetur
     q_trial = np.sqrt(1.5 * np.einsum("...a,...a->...", s_trial, s_trial))
     phi_trial = q_trial - (sigma_y + H * alpha)
     plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
-    dgamma = phi_trial[plastic] / (3.0 * G + H)
+    dgamma = phi_trial[plastic] / (3.0 * G + _at(H, plastic))
+    H = _at(H, plastic)
     beta = np.ones_like(q_trial)
     beta[plastic] = 1.0 - 3.0 * G * dgamma / q_trial[plastic]
     alpha_new = np.array(alpha, dtype=float, copy=True)
@@ -155,6 +163,13 @@ class J2SmallStrain(Material):
         """sigma_y(alpha) = sigma_y + H alpha."""
         return self.sigma_y + self.H * np.asarray(alpha)
 
+    def linearised_law(self, eps_e_trial, alpha):
+        """(H, sigma_y0) of the hardening line sigma_y0 + H alpha the return uses: the law
+        itself for linear hardening. A nonlinear law returns, per point (arrays (...)), its
+        tangent line at the point's end of the step, so that the closed-form return lands on
+        the law and the tangent is the consistent one (de Souza Neto et al. 2008, Box 7.4)."""
+        return self.H, self.sigma_y
+
     def initial_state(self, shape):
         shape = tuple(shape)
         return {"eps_p": np.zeros(shape + (3, 3)), "alpha": np.zeros(shape)}
@@ -162,7 +177,8 @@ class J2SmallStrain(Material):
     def update_small(self, eps, state):
         """Radial return on eps_e_trial = eps - eps_p; eps_p += (1 - beta) dev(eps_e_trial)."""
         eps_e_trial = eps - state["eps_p"]
-        ret = radial_return(eps_e_trial, state["alpha"], self.G, self.H, self.sigma_y)
+        law = self.linearised_law(eps_e_trial, state["alpha"])
+        ret = radial_return(eps_e_trial, state["alpha"], self.G, *law)
         p = ret.plastic
         eps_p = state["eps_p"].copy()
         eps_p[p] += (1.0 - ret.beta[p])[..., None, None] * dev(eps_e_trial[p])

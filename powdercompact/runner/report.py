@@ -25,7 +25,9 @@ def vtk_observer(scene, directory, resume):
 def stage_label(stage) -> str:
     what = stage.load_path().describe()
     stop = stage.stop
-    return what + (f" to {stop[0][3:]} = {stop[1]:g}" if stop else " to zero load")
+    if stop:
+        return what + f" to {stop[0][3:]} = {stop[1]:g}"
+    return what + (" to zero load" if stage.path_class.force_controlled else "")
 
 
 def stage_span(driver, path, stop):
@@ -34,6 +36,7 @@ def stage_span(driver, path, stop):
         return None
     m = driver.committed_measures()
     try:
+        path.begin((float(m["Er"]), float(m["Ez"])), float(m["density"]), driver.model.section)
         return float(abs(stop.t_end(path, (float(m["Er"]), float(m["Ez"])),
                                     start_density=float(m["density"]),
                                     section=driver.model.section)))

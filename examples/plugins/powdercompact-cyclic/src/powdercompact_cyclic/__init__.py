@@ -1,0 +1,1 @@
+"""Example plugin for powdercompact: closed-die compaction with unload-reload loops."""

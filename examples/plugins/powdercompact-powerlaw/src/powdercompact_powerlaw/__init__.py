@@ -1,0 +1,1 @@
+"""Example plugin for powdercompact: J2 plasticity with power-law hardening."""
