@@ -20,10 +20,12 @@ def __getattr__(name):
     """``powdercompact.run(scene)``, ``powdercompact.resume(...)`` and the ``scene`` and
     ``studies`` subpackages without importing the solver at package import time."""
     if name in ("run", "resume"):
+        # lazy: `import powdercompact` stays light; the solver loads on first use
         from powdercompact import runner
 
         return runner.run_scene if name == "run" else runner.resume
     if name in ("scene", "studies"):
+        # lazy: `import powdercompact` stays light; the solver loads on first use
         import importlib
 
         return importlib.import_module(f"powdercompact.{name}")

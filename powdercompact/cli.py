@@ -173,7 +173,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run SCENE into --out, which this process owns (locked) for the whole run."""
     scene = _load(args.scene)  # before anything touches --out: a bad scene writes nothing
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import check_contents, hold
+    from powdercompact.runner import continue_run, run_scene
     from powdercompact.runner.preflight import prepare
     from powdercompact.signals import stop_on_signals
 
@@ -182,12 +184,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         check_contents(out, overwrite=args.overwrite, resume=args.resume)
         progress = not args.quiet and sys.stderr.isatty()
         if args.resume:
-            from powdercompact.runner import continue_run
-
             continue_run(scene, out, progress=progress)
         else:
-            from powdercompact.runner import run_scene
-
             run_scene(scene, out, progress=progress, prepared=prepared)
     return 0
 
@@ -201,11 +199,13 @@ def cmd_check(args: argparse.Namespace) -> int:
     """Everything ``run`` does before its first increment (the model built), then a summary;
     without a scene, the materials, load paths, walls and comparators installed."""
     if args.scene is None:
+        # lazy: a command loads only what it needs (`check` answers at once)
         from powdercompact.installed import installed_table
 
         print(installed_table(), end="")
         return 0
     scene = _load(args.scene)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.runner.preflight import prepare
 
     prepared = prepare(scene, args.scene)
@@ -217,6 +217,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_models(args: argparse.Namespace) -> int:
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.comparators.listing import models_table
 
     print(models_table(), end="")
@@ -233,6 +234,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if not any(args.run_dir.rglob("*.pvd")):
         raise UsageError(f"no VTK series (*.pvd) under {args.run_dir}: ask the scene for "
                          "frames ([output] vtk_every, vtk_at_Ez or vtk_at_density)")
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.render import render_run
 
     chosen = args.field or args.frame is not None or args.all or args.range
@@ -250,6 +252,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_fig5(args: argparse.Namespace) -> int:
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import hold
     from powdercompact.paper.fig5 import fig5
     from powdercompact.signals import stop_on_signals
@@ -267,6 +270,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {args.out} exists and is not a directory")
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.studies.sweeps import parse_plot, sweep
 
     # One line per run from the study; each run's own stage lines would break up the bar.
@@ -278,6 +282,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     columns = [c.strip() for c in args.columns.split(",")] if args.columns else None
     plots = [parse_plot(text) for text in args.plots or ["Sz_sy:Ez"]]
     if args.dry_run:
+        # lazy: a command loads only what it needs (`check` answers at once)
         from powdercompact.studies.sweeps import Sweep, check_outputs
 
         runs = Sweep.from_file(args.scene, axes, args.zip).runs()
@@ -302,6 +307,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def _pairs(texts: list[str], option: str) -> dict[str, list]:
     """{key: values} of repeated ``option KEY=V1,V2``; a key given twice is refused."""
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.studies.sweeps import parse_set
 
     pairs = [parse_set(text) for text in texts]
@@ -316,6 +322,7 @@ def _pairs(texts: list[str], option: str) -> dict[str, list]:
 def cmd_paper(args: argparse.Namespace) -> int:
     """The paper's study into --out (locked); its finished runs are reused unless --fresh."""
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import hold
     from powdercompact.paper.reproduce import run_paper
     from powdercompact.signals import stop_on_signals

@@ -11,6 +11,7 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from powdercompact.contact import solve_with_contact
 from powdercompact.errors import SolverFailure
@@ -19,6 +20,7 @@ from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions, run_steps
+from powdercompact.solver.wall_control import unload
 from powdercompact.unitcell import measures
 
 log = logging.getLogger(__name__)
@@ -85,6 +87,24 @@ class Increment:
     counts: Counts = field(default_factory=Counts)
 
 
+@dataclass
+class Snapshot:
+    """The committed state of a Driver: everything its next increment reads. A checkpoint
+    stores one (observers.checkpoint), a restart restores it; nothing else reaches in.
+
+    tangent: the CSR data of the predictor tangent on the model's fixed sparsity pattern (None
+    before the first increment); counters: the run's totals (``total_iterations``,
+    ``cutbacks`` as ints, ``counts``, ``pending`` as Counts dicts), {} to leave a driver's own.
+    """
+
+    cell: CellState
+    f_int: np.ndarray | None
+    measures: dict
+    iterations: int
+    tangent: np.ndarray | None = None
+    counters: dict = field(default_factory=dict)
+
+
 def initial_cell(model) -> CellState:
     return CellState(np.zeros(model.system.n_dofs), model.system.initial_state(),
                      {k: np.zeros(0, dtype=np.int64) for k in model.walls},
@@ -113,6 +133,40 @@ class Driver:
         self.last = None
         self.on_step = None  # on_step(stage_state) after each increment inside a stage (restarts)
         self.landers = []  # one per strain-driven stage: its landing trials
+
+    # -- state ---------------------------------------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        """The committed state, sharing its arrays (none is ever changed in place)."""
+        c, last = self.cell, self.last
+        cell = CellState(c.u, dict(c.material), dict(c.active), dict(c.positions), c.step,
+                         c.stage)
+        counters = {"total_iterations": int(self.total_iterations),
+                    "cutbacks": int(self.cutbacks), "counts": self.counts.as_dict(),
+                    "pending": self.pending.as_dict()}
+        return Snapshot(cell, None if last is None else last.f_int,
+                        {} if last is None else dict(last.measures),
+                        0 if last is None else int(last.iterations),
+                        None if self.predictor is None else self.predictor[1].data, counters)
+
+    def restore(self, snap: Snapshot) -> None:
+        """Continue from ``snap``, whose cell holds exactly this model's walls. ``last``
+        becomes an Increment of the stored measures and internal forces (no element response
+        is stored); the counters are taken over when the snapshot has them."""
+        m = self.model
+        cell = snap.cell.copy()
+        for label, wall in m.walls.items():
+            wall.position = cell.positions[label]
+        self.cell = cell
+        self.last = Increment(m, cell, dict(snap.measures), None, np.array(snap.f_int),
+                              int(snap.iterations), [])
+        pattern = m.system.pattern
+        self.predictor = None
+        if snap.tangent is not None and snap.tangent.shape == pattern.indices.shape:
+            K = sp.csr_matrix((np.array(snap.tangent), pattern.indices, pattern.indptr),
+                              shape=pattern.shape)
+            self.predictor = (np.array(snap.f_int), K)
+        for key, value in snap.counters.items():
+            setattr(self, key, Counts(**value) if isinstance(value, dict) else int(value))
 
     @property
     def walls(self) -> dict:
@@ -302,6 +356,5 @@ class Driver:
 
     def unload(self, tol=1e-6, max_corrections=20, substeps=4):
         """Retreat the walls until every wall load is below tol x its peak (force control to 0)."""
-        from powdercompact.solver.wall_control import unload
 
         return unload(self, tol=tol, max_corrections=max_corrections, substeps=substeps)

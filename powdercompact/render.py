@@ -31,7 +31,12 @@ import numpy as np
 from powdercompact.io.atomic import atomic_path
 from powdercompact.io.pvd import read_pvd
 from powdercompact.io.revolve import linear_section
-from powdercompact.io.vtk_frames import Frame, frame_from_meshio, read_frame
+from powdercompact.io.vtk_frames import (
+    Frame,
+    frame_from_meshio,
+    measures_from_field_data,
+    read_frame,
+)
 
 SECTION_TYPES = {"triangle", "triangle6", "quad", "quad8", "quad9"}
 EDGES = {"triangle": [(0, 1), (1, 2), (2, 0)], "quad": [(0, 1), (1, 2), (2, 3), (3, 0)]}
@@ -43,6 +48,7 @@ YIELD_COLOUR = (1.0, 0.0, 0.0)  # the elastic-plastic boundary: pure red, not in
 def _pyvista():
     """pyvista set up for off-screen rendering through EGL."""
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    # lazy: pyvista/VTK load only to render, after the EGL window is chosen
     import pyvista
 
     pyvista.OFF_SCREEN = True
@@ -51,6 +57,7 @@ def _pyvista():
 
 def _save_png(image: np.ndarray, png_path) -> Path:
     """Write an (h, w, 3|4) uint8 image atomically as PNG."""
+    # lazy: matplotlib loads only when a figure is drawn
     import matplotlib.image
 
     png_path = Path(png_path)
@@ -212,7 +219,6 @@ def _draw_solid(pv, plotter, mesh: meshio.Mesh, field, clim=None):
 
 def _solid_frame_info(mesh: meshio.Mesh) -> Frame:
     """A stand-in Frame holding a revolved frame's time and measures (for its title)."""
-    from powdercompact.io.vtk_frames import measures_from_field_data
 
     return Frame(np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((0, 3), np.int64), "triangle",
                  time=float(np.ravel(mesh.field_data.get("TimeValue", [0.0]))[0]),
@@ -269,9 +275,11 @@ def outline(frame: Frame, *, deformed: bool = True) -> np.ndarray:
 def render_shapes(frames, png_path, *, labels=None, scale: float = 1.0) -> Path:
     """Overlay the outlines of the particle at several strains (Fig. 5a); the reference shape of
     the first frame in grey. Coordinates are divided by ``scale`` (pass R0 for r/R0, z/R0)."""
+    # lazy: matplotlib loads only when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")
+    # lazy: matplotlib loads only when a figure is drawn
     from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
 

@@ -63,6 +63,7 @@ def _die_with_parent() -> None:
     if not sys.platform.startswith("linux"):
         return
     try:
+        # lazy: ctypes (prctl) is used on Linux only
         import ctypes
 
         libc = ctypes.CDLL(None, use_errno=True)

@@ -166,3 +166,19 @@ def test_the_runner_has_no_table_of_its_own():
     source = open(build.__file__).read()
     assert "lp.Uniaxial" not in source and "Proportional(" not in source
     assert "Tilted" not in sys.modules.get("powdercompact.runner.build").__dict__
+
+
+def test_stages_are_built_typed_and_checked_at_once():
+    """studies.loading: the stage dicts a study's scenes hold, checked before any run."""
+    from powdercompact.studies import closed_die, proportional, stage, unload, with_stages
+
+    assert closed_die(to_density=0.8) == {"kind": "closed_die", "to_density": 0.8}
+    assert proportional(1.15, to_Ez=-0.1) == {"kind": "proportional", "psi_pi": 1.15,
+                                               "to_Ez": -0.1}
+    scene = with_stages({"mesh": {"level": 0}}, closed_die(to_density=0.8), unload())
+    assert Scene.model_validate(scene).stages[1].kind == "unload"
+    with pytest.raises(SceneError) as err:
+        proportional(1.6, to_density=0.8)
+    assert err.value.problems == ["[load.stage] psi_pi: must be <= 1.5 (got 1.6)"]
+    with pytest.raises(SceneError, match=r"to_Er: not a stop key for kind = \"closed_die\""):
+        stage("closed_die", to_Er=-0.1)

@@ -9,12 +9,12 @@ from powdercompact.comparators.base import (
     QUANTITIES,
     ComparatorModel,
     OutOfValidityError,
-    YieldSurfaceModel,
     format_interval,
     parse_quantity,
     quantity,
 )
 from powdercompact.comparators.listing import models_table, plot_models
+from powdercompact.comparators.yieldsurface import YieldSurfaceModel
 
 __all__ = [
     "MODELS",

@@ -227,6 +227,3 @@ class ComparatorModel(ABC):
         return float((low + high) / 2)
 
 MODELS = Registry("powdercompact.comparators", ComparatorModel)
-
-# YieldSurfaceModel subclasses ComparatorModel, so it is imported once the base above exists.
-from powdercompact.comparators.yieldsurface import YieldSurfaceModel as YieldSurfaceModel  # noqa: E402

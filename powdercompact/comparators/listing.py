@@ -51,6 +51,7 @@ def plot_models(quantity: str, x, ax=None, *, extrapolate: bool = False,
     Line labels are "title [name]" (with ", density d" for curves).
     """
     if ax is None:
+        # lazy: matplotlib loads only when a plot is asked for
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 

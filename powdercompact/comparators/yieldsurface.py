@@ -8,6 +8,7 @@ import numpy as np
 
 from powdercompact.comparators.base import ComparatorModel
 from powdercompact.comparators.quantities import quantity
+from powdercompact.unitcell import axial_and_radial
 
 
 class YieldSurfaceModel(ComparatorModel, abstract=True):
@@ -62,7 +63,8 @@ class YieldSurfaceModel(ComparatorModel, abstract=True):
     @quantity("yield_surface_rz(density)", curve=("Sr_sy", "Sz_sy"))
     def _yield_surface_rz(self, density, *, n: int = 201, **params):
         sm, s = self._yield_surface(density, n=n, **params)
-        return sm - s / 3.0, sm + 2.0 * s / 3.0
+        Sz, Sr = axial_and_radial(sm, s)
+        return Sr, Sz
 
     def sample(self, quantity: str) -> tuple[float, dict[str, float]]:
         """For ``yield_S_sy`` the default Sm = 0 is replaced by half the hydrostatic pressure."""

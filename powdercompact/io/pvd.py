@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open
+from powdercompact.io.revolve import write_revolved
 from powdercompact.io.vtk_frames import Frame, write_vtu
 
 
@@ -45,8 +46,9 @@ def read_pvd(path: str | os.PathLike) -> list[tuple[float, Path]]:
 class PvdSeries:
     """Frames ``name_000000.vtu``, ``name_000001.vtu``, ... in ``directory`` and ``name.pvd``.
 
-    ``deformed`` and ``revolve`` are passed to :func:`write_vtu` for every frame (a run that
-    wants both the section and the 3D solid keeps two series with different names).
+    ``deformed`` goes to :func:`write_vtu` for every frame; ``revolve`` (a number of sectors)
+    writes each as the revolved solid instead (:func:`write_revolved`; a run that wants both the
+    section and the 3D solid keeps two series with different names).
     ``resume=True`` continues an existing collection (a run restarted from a checkpoint);
     otherwise the first frame starts a new one.
     """
@@ -62,7 +64,7 @@ class PvdSeries:
     ):
         self.directory = Path(directory)
         self.name = name
-        self.options = {"deformed": deformed, "revolve": revolve}
+        self.deformed, self.revolve = deformed, revolve
         self.pvd_path = self.directory / f"{name}.pvd"
         self.entries: list[tuple[float, str]] = []
         if resume and self.pvd_path.exists():
@@ -74,7 +76,9 @@ class PvdSeries:
     def write(self, frame: Frame) -> Path:
         """Write the next frame, then the collection that lists it; return the frame's path."""
         file = f"{self.name}_{len(self.entries):06d}.vtu"
-        path = write_vtu(frame, self.directory / file, **self.options)
+        path = (write_vtu(frame, self.directory / file, deformed=self.deformed)
+                if self.revolve is None else
+                write_revolved(frame, self.directory / file, self.revolve, deformed=self.deformed))
         self.entries.append((float(frame.time), file))
         write_pvd(self.pvd_path, self.entries)
         return path

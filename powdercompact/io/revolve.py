@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import meshio
 import numpy as np
 
-from powdercompact.io.vtk_frames import Frame, measures_field_data, walls_field_data
+from powdercompact.io.vtk_frames import Frame, measures_field_data, walls_field_data, write_mesh
 
 # local connectivity of the linear pieces of each family (all counter-clockwise in (r, z))
 SPLITS = {
@@ -270,3 +270,9 @@ def revolve(
     return meshio.Mesh(
         points, cells, point_data=point_data, cell_data=cell_data, field_data=field_data
     )
+
+
+def write_revolved(frame: Frame, path, n_theta: int, *, deformed: bool = True):
+    """Write the mirrored section of ``frame`` revolved into a 3D solid of ``n_theta`` sectors
+    (:func:`revolve`) to ``path`` as .vtu, and return the path."""
+    return write_mesh(revolve(frame, n_theta=n_theta, deformed=deformed), path)

@@ -11,6 +11,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy
+import scipy
+
+import powdercompact
 from powdercompact.io.atomic import atomic_open
 
 STANDARD_KEYS = ("status", "created", "wall_time_s", "increments", "iterations", "cutbacks",
@@ -19,10 +23,7 @@ STANDARD_KEYS = ("status", "created", "wall_time_s", "increments", "iterations",
 
 def library_versions() -> dict[str, str]:
     """Versions that decide the numbers: python, numpy, scipy, powdercompact."""
-    import numpy
-    import scipy
 
-    import powdercompact
 
     return {
         "python": platform.python_version(),

@@ -124,28 +124,20 @@ def frame_to_meshio(frame: Frame, *, deformed: bool = True) -> meshio.Mesh:
     )
 
 
-def write_vtu(
-    frame: Frame,
-    path: str | os.PathLike,
-    *,
-    deformed: bool = True,
-    revolve: int | None = None,
-) -> Path:
+def write_vtu(frame: Frame, path: str | os.PathLike, *, deformed: bool = True) -> Path:
     """Write ``frame`` to ``path`` as a VTK unstructured grid and return the path.
 
     ``deformed`` places the points at X + u (else at X; the displacement is written either way,
-    so ParaView's "Warp By Vector" works from the reference configuration). ``revolve=n_theta``
-    writes the mirrored section revolved into a 3D solid with ``n_theta`` sectors instead
-    (:func:`powdercompact.io.revolve.revolve`). Quadratic section cells keep their VTK quadratic
-    type (quad8 -> VTK_QUADRATIC_QUAD, quad9 -> VTK_BIQUADRATIC_QUAD, triangle6 ->
-    VTK_QUADRATIC_TRIANGLE). The file appears under ``path`` only once complete.
+    so ParaView's "Warp By Vector" works from the reference configuration). Quadratic section
+    cells keep their VTK quadratic type (quad8 -> VTK_QUADRATIC_QUAD, quad9 ->
+    VTK_BIQUADRATIC_QUAD, triangle6 -> VTK_QUADRATIC_TRIANGLE). The revolved solid is
+    :func:`powdercompact.io.revolve.write_revolved`.
     """
-    if revolve is None:
-        mesh = frame_to_meshio(frame, deformed=deformed)
-    else:
-        from powdercompact.io.revolve import revolve as _revolve
+    return write_mesh(frame_to_meshio(frame, deformed=deformed), path)
 
-        mesh = _revolve(frame, n_theta=revolve, deformed=deformed)
+
+def write_mesh(mesh: meshio.Mesh, path: str | os.PathLike) -> Path:
+    """Write a meshio mesh as .vtu with its field data; the file appears only once complete."""
     path = Path(path)
     with atomic_path(path) as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
@@ -178,7 +170,7 @@ def _insert_field_data(path: Path, field_data: dict[str, np.ndarray]) -> None:
 
 
 def read_frame(path: str | os.PathLike) -> Frame:
-    """Read a section frame written by :func:`write_vtu` (``revolve=None``) back into a Frame."""
+    """Read a section frame written by :func:`write_vtu` back into a Frame."""
     return frame_from_meshio(meshio.read(path, file_format="vtu"))
 
 

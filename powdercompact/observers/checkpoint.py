@@ -1,6 +1,8 @@
 """Checkpoints: the converged cell in one .npz file, verified when read, and restoring a Driver.
 
-A checkpoint holds everything the next increment reads from a Driver: the displacement ``u``,
+A checkpoint holds a Driver's :class:`~powdercompact.driver.Snapshot` (``Driver.snapshot()``
+writes it, ``Driver.restore()`` takes it back; nothing else of the Driver is read or set), that
+is everything the next increment reads: the displacement ``u``,
 the material state, the active contact sets, the wall positions, the step and stage counters
 (:class:`~powdercompact.driver.CellState`), the internal forces, the predictor tangent and the
 unit-cell measures of the last converged increment, the Driver's counters (Newton iterations,
@@ -30,13 +32,12 @@ import json
 import os
 import time
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 
-from powdercompact.driver import CellState, Increment
+from powdercompact.driver import CellState, Snapshot
 from powdercompact.errors import PowderCompactError
 from powdercompact.io.atomic import atomic_open
 from powdercompact.model import WALL_NORMALS
@@ -47,8 +48,6 @@ _REQUIRED = ("format", "digest", "model_digest", "u", "f_int", "step", "stage", 
              "counters")
 RESTART_NAME = "checkpoint.npz"
 MODEL_TABLES = ("geometry", "mesh", "material", "kinematics")
-COUNTERS = ("total_iterations", "cutbacks")  # Driver attributes a restart carries on
-COUNT_OBJECTS = ("counts", "pending")  # Driver Counts (solver.counters) a restart carries on
 
 
 class CheckpointError(PowderCompactError):
@@ -103,24 +102,6 @@ def _content_digest(arrays: dict) -> str:
     return h.hexdigest()
 
 
-def _counters(driver) -> dict:
-    """The Driver's run totals: scalar counters, and the solver Counts (run and uncommitted)."""
-    out = {k: int(getattr(driver, k, 0)) for k in COUNTERS}
-    for name in COUNT_OBJECTS:
-        value = getattr(driver, name, None)
-        if value is not None and hasattr(value, "as_dict"):
-            out[name] = value.as_dict()
-    return out
-
-
-def restore_counters(driver, counters: dict) -> None:
-    """Put a checkpoint's run totals back on a Driver (a resumed run counts on from them)."""
-    from powdercompact.solver.counters import Counts
-
-    for key, value in counters.items():
-        setattr(driver, key, Counts(**value) if isinstance(value, dict) else int(value))
-
-
 def save_checkpoint(path: str | os.PathLike, driver, scene_dict: dict, *, digest: str = "",
                     stage_state: dict | None = None, run_state: dict | None = None) -> Path:
     """Write the Driver's committed state to ``path`` atomically (module docstring).
@@ -128,28 +109,29 @@ def save_checkpoint(path: str | os.PathLike, driver, scene_dict: dict, *, digest
     ``digest``: the :func:`model_digest` of the driver's model (computed when not given);
     ``stage_state``: the stepper's state when taken inside a stage; ``run_state``: the run's own
     state, for ``run --resume``."""
-    c, last = driver.cell, driver.last
-    if last is None:
+    snap = driver.snapshot()
+    c = snap.cell
+    if snap.f_int is None:
         raise CheckpointError("nothing to checkpoint: no increment has converged yet")
     arrays = {
         "format": np.array(FORMAT),
         "model_digest": np.array(digest or model_digest(driver.model, scene_dict)),
         "u": np.asarray(c.u),
-        "f_int": np.asarray(last.f_int),
+        "f_int": np.asarray(snap.f_int),
         "step": np.array(int(c.step)),
         "stage": np.array(int(c.stage)),
-        "iterations": np.array(int(last.iterations)),
+        "iterations": np.array(int(snap.iterations)),
         "scene": np.array(json.dumps(scene_dict)),
-        "counters": np.array(json.dumps(_counters(driver))),
+        "counters": np.array(json.dumps(snap.counters)),
     }
     if stage_state is not None:
         arrays["stage_state"] = np.array(json.dumps(stage_state))
     if run_state is not None:
         arrays["run_state"] = np.array(json.dumps(run_state))
-    if driver.predictor is not None:
+    if snap.tangent is not None:
         # The next increment's predictor: without it a restart would not repeat the run exactly.
-        arrays["tangent"] = np.asarray(driver.predictor[1].data)
-    for group, values in zip(_GROUPS, (c.material, c.active, c.positions, last.measures),
+        arrays["tangent"] = np.asarray(snap.tangent)
+    for group, values in zip(_GROUPS, (c.material, c.active, c.positions, snap.measures),
                              strict=True):
         for key, value in values.items():
             if "/" in key:
@@ -227,14 +209,14 @@ def verify_model(checkpoint: Checkpoint, model, scene_dict: dict) -> None:
                               "kinematics changed)")
 
 
-def restore(driver, checkpoint: Checkpoint) -> None:
-    """Put the Driver in the state the checkpoint was taken in, for the walls its model has.
+def restore(driver, checkpoint: Checkpoint, counters: bool = False) -> None:
+    """Put the Driver in the state the checkpoint was taken in, for the walls its model has
+    (through ``Driver.restore``); ``counters``: the run's totals too (a restart).
 
     The model must be the one the checkpoint was made with (same mesh, hence the same number of
     dofs) except that it may lack a wall of the checkpoint, provided that wall carried no load
     (a precompact unloaded to zero stress and then probed along Sr = 0 or Sz = 0). A wall the
-    checkpoint does not know cannot be added. ``driver.last`` becomes an Increment with the
-    stored measures and internal forces (``response`` is None: no element response is stored).
+    checkpoint does not know cannot be added.
     """
     model, ck = driver.model, checkpoint
     if ck.cell.u.shape != (model.system.n_dofs,):
@@ -250,18 +232,10 @@ def restore(driver, checkpoint: Checkpoint) -> None:
         if abs(load) > 1e-2 * model.force_floor:
             raise CheckpointError(f"the {label} wall carries a load {load:.3g} at the checkpoint; "
                                   "it can be left out only once unloaded")
-    cell = ck.cell.copy()
-    cell.active = {k: v for k, v in cell.active.items() if k in model.walls}
-    cell.positions = {k: v for k, v in cell.positions.items() if k in model.walls}
-    for label, wall in model.walls.items():
-        wall.position = cell.positions[label]
-    driver.cell = cell
-    driver.last = Increment(model, cell, dict(ck.measures), None, ck.f_int.copy(),
-                            ck.iterations, [])
-    pattern = model.system.pattern
-    if ck.tangent is not None and ck.tangent.shape == pattern.indices.shape:
-        K = sp.csr_matrix((ck.tangent, pattern.indices, pattern.indptr), shape=pattern.shape)
-        driver.predictor = (ck.f_int.copy(), K)
+    cell = replace(ck.cell, active={k: v for k, v in ck.cell.active.items() if k in model.walls},
+                   positions={k: v for k, v in ck.cell.positions.items() if k in model.walls})
+    driver.restore(Snapshot(cell, ck.f_int, ck.measures, ck.iterations, ck.tangent,
+                            ck.counters if counters else {}))
 
 
 class CheckpointWriter:
@@ -278,7 +252,7 @@ class CheckpointWriter:
         self.written: list[Path] = []
 
     def stage_done(self, driver) -> Path:
-        path = self.directory / checkpoint_name(int(driver.cell.stage))
+        path = self.directory / checkpoint_name(int(driver.snapshot().cell.stage))
         state = self.run_state() if self.run_state is not None else None
         self.written.append(save_checkpoint(path, driver, self.scene_dict, digest=self.digest,
                                             run_state=state))
@@ -304,7 +278,8 @@ class RestartWriter:
         return self.every > 0 or self.seconds > 0
 
     def due(self, driver) -> bool:
-        by_count = self.every > 0 and int(driver.cell.step) - self.last_step >= self.every
+        step = int(driver.snapshot().cell.step)
+        by_count = self.every > 0 and step - self.last_step >= self.every
         by_time = self.seconds > 0 and time.monotonic() - self.last_time >= self.seconds
         return by_count or by_time
 
@@ -319,5 +294,5 @@ class RestartWriter:
     def _write(self, driver, stage_state) -> None:
         save_checkpoint(self.path, driver, self.scene_dict, digest=self.digest,
                         stage_state=stage_state, run_state=self.run_state())
-        self.last_step, self.last_time = int(driver.cell.step), time.monotonic()
+        self.last_step, self.last_time = int(driver.snapshot().cell.step), time.monotonic()
         self.written += 1

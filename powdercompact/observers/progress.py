@@ -38,6 +38,7 @@ class Progress:
         self._counts = (self.increments, driver.total_iterations, driver.cutbacks)
         log.info("%s: starting", self.label)
         if self.enabled:
+            # lazy: tqdm loads only for a progress bar
             from tqdm import tqdm
 
             total = span if span is not None and math.isfinite(span) and span > 0 else None

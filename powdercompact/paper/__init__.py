@@ -12,6 +12,7 @@ from __future__ import annotations
 
 def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None):
     """Every figure and number of the paper into ``out`` (see :mod:`.reproduce`)."""
+    # lazy: importing the package does not load the paper's runs
     from powdercompact.paper.reproduce import run_paper as run
 
     return run(out, quick=quick, fresh=fresh, scheduler=scheduler)

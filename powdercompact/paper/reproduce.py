@@ -32,9 +32,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import SimpleNamespace
 
+from powdercompact.comparators import MODELS
+from powdercompact.loadpaths import ClosedDie, Isostatic
+from powdercompact.mesh.quarter_disk import QuarterDisk
 from powdercompact.paper import figures as F
+from powdercompact.paper.fig5 import fig5
 from powdercompact.paper.report import full_reference as R
 from powdercompact.paper.report import validation_rows, write_report
+from powdercompact.studies.runs.scenes import stage_path
 
 log = logging.getLogger("powdercompact.paper.reproduce")
 
@@ -53,7 +58,7 @@ UNIAXIAL_EZ, CYLINDER_EZ = -0.5, -0.3  # ends of the uniaxial sphere and cylinde
 DENSITY = 0.95  # end of the proportional paths (Fig. 12's densest isodensity curve)
 PSIS = (1.0, 1.1, 1.25, 1.35, 1.5)
 QUICK_PSIS = PSIS
-ISOSTATIC_PSI, CLOSED_DIE_PSI = 1.25, 1.5
+ISOSTATIC_PSI, CLOSED_DIE_PSI = Isostatic.psi_pi, ClosedDie.psi_pi
 PRECOMPACTS = tuple((k, d) for k in ("isostatic", "closed_die") for d in (0.7, 0.8, 0.9))
 QUICK_PRECOMPACTS = PRECOMPACTS
 ISODENSITIES = (0.7, 0.8, 0.95)
@@ -127,8 +132,7 @@ class Groups:
 
 
 def _psi_of(scene: dict) -> float | None:
-    stage = scene["load"]["stage"][0]
-    return stage.get("psi_pi", {"isostatic": 1.25, "closed_die": 1.5}.get(stage["kind"]))
+    return stage_path(scene["load"]["stage"][0]).psi_pi
 
 
 def _path_specs(A, base: dict, p: Plan):
@@ -221,8 +225,6 @@ def _isodensity(A, histories, g: Groups, p: Plan) -> dict:
 
 
 def _models() -> dict:
-    from powdercompact.comparators import MODELS
-
     names = MODELS.names()
     return {n: MODELS.get(n)() for n in ("laptev", "helle", "fleck", "gurson") if n in names}
 
@@ -259,8 +261,6 @@ def make_figures(directory: Path, roles: dict, paths: dict, surfaces: dict, iso:
 
 
 def _fig5(out: Path, p: Plan) -> list[F.FigureResult]:
-    from powdercompact.paper.fig5 import fig5
-
     captions = ("Shape of the particle's section at several Ez, uniaxial compression.",
                 "Effective plastic strain, uniaxial compression, Ez = -0.025.",
                 "Effective plastic strain, isostatic straining, Ez = -0.025.")
@@ -286,8 +286,6 @@ def _mesh_text(p: Plan) -> str:
     """The meshes of plan ``p`` in words, for the report's first line."""
     def one(level):
         try:
-            from powdercompact.mesh.quarter_disk import QuarterDisk
-
             return f"mesh level {level} ({len(QuarterDisk(level=level).cells)} elements)"
         except Exception as exc:  # the header then names the level only
             log.info("mesh size at level %d: %s", level, exc)

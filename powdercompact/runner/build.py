@@ -8,6 +8,10 @@ import numpy as np
 
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
+from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, read_mesh
+from powdercompact.model import UnitCellModel
+from powdercompact.solver.newton import NewtonOptions
+from powdercompact.solver.stepping import StepOptions
 
 SURFACE_SETS = ("axis", "symmetry", "surface")
 
@@ -20,7 +24,6 @@ class ModelBuildError(PowderCompactError, ValueError):
 
 def build_mesh(scene):
     """The mesh the scene describes, with ordered node sets "axis", "symmetry", "surface"."""
-    from powdercompact.mesh import QuarterDisk
 
     g, m = scene.geometry, scene.mesh
     if g.kind in ("sphere", "cylinder"):
@@ -36,7 +39,6 @@ def _with_surface(nodes, cells, element, node_sets, surface, source):
     The model reads the surface as a sorted node set and takes its order as the order along the
     surface (from the equator to the pole), as the built-in quarter disk numbers it.
     """
-    from powdercompact.mesh import MeshFile
 
     surface = np.asarray(surface, dtype=np.int64)
     rest = np.setdiff1d(np.arange(len(nodes)), surface)
@@ -52,7 +54,6 @@ def _with_surface(nodes, cells, element, node_sets, surface, source):
 def _rectangle_mesh(g, m):
     """A rectangle [0, width] x [0, height]: axis = left, symmetry = bottom, and the surface
     the walls act on = the right side (bottom to top) then the top (right to left)."""
-    from powdercompact.mesh import Rectangle
 
     if not (math.isclose(g.width, g.radius, rel_tol=1e-12)
             and math.isclose(g.height, g.radius, rel_tol=1e-12)):
@@ -71,7 +72,6 @@ def _rectangle_mesh(g, m):
 
 def _file_mesh(path, element):
     """A mesh file of the [mesh] element family with node sets axis, symmetry and surface."""
-    from powdercompact.mesh import MeshError, read_mesh
 
     try:
         mesh = read_mesh(path, element=element)
@@ -104,7 +104,6 @@ def build_material(scene):
 
 def build_model(scene):
     """The UnitCellModel of a scene: mesh, material, section, strain, pressure and walls."""
-    from powdercompact.model import UnitCellModel
 
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                          section=scene.geometry.section, strain=scene.kinematics.strain,
@@ -125,8 +124,6 @@ def build_stages(scene):
 
 def solver_options(scene, model):
     """(NewtonOptions, StepOptions) from [stepping]; the floors scale with E R0^2 and R0."""
-    from powdercompact.solver.newton import NewtonOptions
-    from powdercompact.solver.stepping import StepOptions
 
     st = scene.stepping
     newton = NewtonOptions(tol=st.tolerance, max_iterations=st.max_iterations,

@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from powdercompact.driver import Driver
 from powdercompact.io.outdir import OutputError, hold
 from powdercompact.observers.checkpoint import (
     Checkpoint,
@@ -16,7 +17,6 @@ from powdercompact.observers.checkpoint import (
     load_checkpoint,
     model_digest,
     restore,
-    restore_counters,
     verify_model,
 )
 from powdercompact.observers.history import HistoryObserver, history_columns
@@ -32,6 +32,7 @@ from powdercompact.runner.report import (
     wants_vtk,
     write_info,
 )
+from powdercompact.scene import Scene
 
 log = logging.getLogger("powdercompact.run")
 
@@ -62,7 +63,6 @@ def resume(scene, checkpoint, out_dir=None, progress=False) -> History:
     scene may drop a wall that carries no load at the checkpoint. The History holds the new rows
     only; steps and stage numbers continue from the checkpoint's.
     """
-    from powdercompact.scene import Scene
 
     ck = checkpoint if isinstance(checkpoint, Checkpoint) else load_checkpoint(checkpoint)
     if scene is None:
@@ -119,8 +119,7 @@ def _observers(scene, out, checkpoint, restart, columns):
 def _restart(driver, reporter, extra, restart):
     """Put a restart checkpoint's state into the driver, the progress and run.json's extra;
     returns the stepper's state inside its stage (None: it was taken between stages)."""
-    restore(driver, restart)
-    restore_counters(driver, restart.counters)
+    restore(driver, restart, counters=True)
     rs = restart.run_state or {}
     extra["stages"] = list(rs.get("stages", []))
     extra["restarts"] = [*rs.get("restarts", []), {"step": restart.cell.step,
@@ -131,7 +130,6 @@ def _restart(driver, reporter, extra, restart):
 
 def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
                 warnings=()) -> History:
-    from powdercompact.driver import Driver
 
     t0 = time.perf_counter()
     scene_dict = scene.to_dict()

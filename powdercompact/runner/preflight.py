@@ -9,6 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from powdercompact.errors import PowderCompactError
+from powdercompact.mesh import MeshError
+from powdercompact.runner.build import build_model, build_stages, solver_options
+from powdercompact.runner.setup_warnings import scene_warnings
 from powdercompact.scene import SceneError
 from powdercompact.scene.targets import target_problems
 
@@ -23,10 +27,6 @@ class Prepared:
 
 def prepare(scene, source=None) -> Prepared:
     """Build ``scene``'s model and check what needs it; SceneError names the key at fault."""
-    from powdercompact.errors import PowderCompactError
-    from powdercompact.mesh import MeshError
-    from powdercompact.runner.build import build_model, build_stages, solver_options
-    from powdercompact.runner.setup_warnings import scene_warnings
 
     try:
         model = build_model(scene)

@@ -5,6 +5,9 @@ from __future__ import annotations
 import inspect
 import time
 
+from powdercompact.io.runinfo import write_run_json
+from powdercompact.observers.vtk import VtkObserver
+
 
 def wants_vtk(scene) -> bool:
     out = scene.output
@@ -12,8 +15,6 @@ def wants_vtk(scene) -> bool:
 
 
 def vtk_observer(scene, directory, resume):
-    from powdercompact.observers.vtk import VtkObserver
-
     o = scene.output
     kwargs = dict(every=o.vtk_every, at_Ez=tuple(o.vtk_at_Ez), at_density=tuple(o.vtk_at_density),
                   revolve=o.revolve, fields=tuple(o.fields))
@@ -61,8 +62,6 @@ def run_info(status, t0, driver, increments, extra) -> dict:
 
 
 def write_info(out, scene_dict, status, t0, driver, extra, increments=0):
-    from powdercompact.io.runinfo import write_run_json
-
     write_run_json(out / "run.json", scene_dict, status=status,
                    wall_time_s=time.perf_counter() - t0, increments=increments,
                    iterations=driver.total_iterations if driver else 0,

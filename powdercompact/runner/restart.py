@@ -15,6 +15,7 @@ from pathlib import Path
 
 from powdercompact.io.history import HistoryMismatch
 from powdercompact.io.outdir import OutputError, clear
+from powdercompact.io.runinfo import read_run_json
 from powdercompact.observers.checkpoint import (
     RESTART_NAME,
     CheckpointError,
@@ -23,7 +24,7 @@ from powdercompact.observers.checkpoint import (
 )
 from powdercompact.runner.build import build_model
 from powdercompact.runner.execute import _run, run_scene
-from powdercompact.runner.history import History
+from powdercompact.runner.history import History, load_history
 
 log = logging.getLogger("powdercompact.run")
 
@@ -47,7 +48,6 @@ def latest_checkpoint(out: Path):
 
 def continue_run(scene, out_dir, progress=False) -> History:
     """Continue the run of ``scene`` in ``out_dir`` (module docstring)."""
-    from powdercompact.io.runinfo import read_run_json
 
     out = Path(out_dir)
     try:
@@ -63,8 +63,6 @@ def continue_run(scene, out_dir, progress=False) -> History:
                           f"{', '.join(f'[{k}]' for k in differ)}); --overwrite starts anew")
     if info.get("status") == "completed":
         log.info("the run in %s has completed already: nothing to resume", out)
-        from powdercompact.studies.runs.storage import load_history
-
         return load_history(out)
     try:
         ck = latest_checkpoint(out)

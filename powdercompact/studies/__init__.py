@@ -5,6 +5,10 @@ serial), which runs each in its own folder ``out/runs/<name>/`` and reuses a fin
 the identical scene; reports and figures then read the histories. The names below are the
 public API (``dir(powdercompact.studies)``); each is imported on first use.
 
+Stages, typed and checked at once
+    :func:`stage` (any registered load path), :func:`uniaxial`, :func:`closed_die`,
+    :func:`isostatic`, :func:`proportional`, :func:`radial`, :func:`unload`,
+    :func:`with_stages` - :mod:`powdercompact.studies.loading`.
 Many runs
     :class:`RunSpec` (one run: name, scene, parent), :func:`run_many`, :func:`load_history`,
     :class:`History` - :mod:`powdercompact.studies.runs`.
@@ -43,6 +47,9 @@ _EXPORTS = {
     "parse_set": "sweeps",
     "probe_specs": "probing", "precompact_spec": "probing", "yield_surface": "probing",
     "YieldSurface": "probing", "path_specs": "isodensity",
+    "stage": "loading", "uniaxial": "loading", "closed_die": "loading", "isostatic": "loading",
+    "proportional": "loading", "radial": "loading", "unload": "loading",
+    "with_stages": "loading",
 }
 __all__ = sorted(_EXPORTS)
 

@@ -25,6 +25,7 @@ import logging
 import numpy as np
 
 from powdercompact.scene import INITIAL_DENSITY
+from powdercompact.studies.loading import proportional
 from powdercompact.studies.runs import RunSpec
 
 log = logging.getLogger("powdercompact.studies")
@@ -46,8 +47,7 @@ def path_specs(base: dict, psis=PSIS, to_density=0.95) -> list[RunSpec]:
         scene = {k: copy.deepcopy(v) for k, v in base.items() if k in _MODEL_KEYS}
         name = path_name(psi, to_density)
         scene["scene"] = {**scene.get("scene", {}), "name": name}
-        scene["load"] = {"stage": [{"kind": "proportional", "psi_pi": float(psi),
-                                    "to_density": float(to_density)}]}
+        scene["load"] = {"stage": [proportional(float(psi), to_density=float(to_density))]}
         specs.append(RunSpec(name, scene))
     return specs
 

@@ -32,8 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from powdercompact.loadpaths.paths import Proportional, ProportionalParameters
+from powdercompact.studies.loading import proportional, radial, stage, uniaxial, unload
 from powdercompact.studies.runs import RunSpec
 from powdercompact.studies.yield_point import YieldNotFound, YieldPoint, yield_point
+from powdercompact.unitcell import mean_and_deviatoric
 
 log = logging.getLogger("powdercompact.studies")
 
@@ -70,8 +73,8 @@ def probe_name(precompact: str, direction) -> str:
 
 def _compaction_stage(kind, density: float) -> dict:
     if isinstance(kind, int | float):
-        return {"kind": "proportional", "psi_pi": float(kind), "to_density": float(density)}
-    return {"kind": str(kind), "to_density": float(density)}
+        return proportional(float(kind), to_density=float(density))
+    return stage(str(kind), to_density=float(density))
 
 
 def precompact_spec(base: dict, kind, density: float, name=None) -> RunSpec:
@@ -80,7 +83,7 @@ def precompact_spec(base: dict, kind, density: float, name=None) -> RunSpec:
     name = name or precompact_name(kind, density)
     scene = _base(base)
     scene["scene"] = {**scene.get("scene", {}), "name": name}
-    scene["load"] = {"stage": [_compaction_stage(kind, density), {"kind": "unload"}]}
+    scene["load"] = {"stage": [_compaction_stage(kind, density), unload()]}
     scene.setdefault("output", {})["checkpoint"] = True
     return RunSpec(name, scene)
 
@@ -89,19 +92,16 @@ def probe_stage(direction, strain: float) -> dict:
     """The re-loading stage along ``direction`` by path length ``strain``, its target an
     offset from where it starts (RunSpec ``relative``)."""
     if direction == "Sz=0":
-        return {"kind": "radial", "to_Er": -strain}
+        return radial(to_Er=-strain)
     if direction == "Sr=0":
-        return {"kind": "uniaxial", "to_Ez": -strain}
+        return uniaxial(to_Ez=-strain)
     if isinstance(direction, str):
         direction_label(direction)  # raises
-    psi = float(direction) * math.pi
-    s = math.sin(psi)
-    stage = {"kind": "proportional", "psi_pi": float(direction)}
-    if abs(s) < 1e-12:  # psi = pi: radial straining, Ez = 0
-        stage["to_Er"] = -strain
-    else:
-        stage["to_Ez"] = strain * s
-    return stage
+    path = Proportional.from_parameters(ProportionalParameters(psi_pi=float(direction)))
+    dEr, dEz = path.direction()
+    if dEz == 0:  # psi = pi: radial straining, Ez = 0
+        return proportional(float(direction), to_Er=strain * dEr)
+    return proportional(float(direction), to_Ez=strain * dEz)
 
 
 def probe_specs(base: dict, kind, density: float, directions=DIRECTIONS, strain=0.01, *,
@@ -155,17 +155,17 @@ class YieldSurface:
 
     @property
     def Sm(self) -> np.ndarray:
-        return (2 * self.Sr + self.Sz) / 3
+        return mean_and_deviatoric(self.Sz, self.Sr)[0]
 
     @property
     def S(self) -> np.ndarray:
-        return self.Sz - self.Sr
+        return mean_and_deviatoric(self.Sz, self.Sr)[1]
 
     @property
     def loading_point_mS(self) -> tuple[float, float]:
         """The loading point in (Sm, S)."""
         Sr, Sz = self.loading_point
-        return (2 * Sr + Sz) / 3, Sz - Sr
+        return mean_and_deviatoric(Sz, Sr)
 
 
 def _unit(a, b):

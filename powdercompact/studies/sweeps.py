@@ -41,8 +41,13 @@ from pathlib import Path
 
 import numpy as np
 
-from powdercompact.io.history import COUNTER_COLUMNS
+from powdercompact.io.atomic import atomic_open, atomic_path
+from powdercompact.io.history import COUNTER_COLUMNS, HISTORY_COLUMNS
+from powdercompact.io.runinfo import read_run_json
+from powdercompact.observers.history import history_columns
+from powdercompact.runner import build_mesh
 from powdercompact.scene import Scene, SceneError
+from powdercompact.studies.runs import RunSpec, run_many
 
 # Quantities a table can be taken at: monotone along a compaction stage.
 AT_QUANTITIES = ("Ez", "Er", "density", "delta_z_R0", "delta_r_R0", "H_R0", "R_R0")
@@ -295,7 +300,6 @@ def results_table(runs: list[SweepRun], histories: dict, at: dict | None = None,
 
 def _run_json(h) -> dict:
     """The run's run.json (what a fresh and a reused run both report); {} without one."""
-    from powdercompact.io.runinfo import read_run_json
 
     try:
         return read_run_json(Path(h.out_dir) / "run.json")
@@ -305,7 +309,6 @@ def _run_json(h) -> dict:
 
 def _cells(scene: dict) -> int:
     """Number of cells of the run's mesh (built, not run: a fraction of a second)."""
-    from powdercompact.runner import build_mesh
 
     return int(len(build_mesh(Scene.model_validate(scene)).cells))
 
@@ -322,15 +325,12 @@ def _cell(columns: dict, column: str, point) -> float:
 
 
 def _quantities(histories) -> list[str]:
-    from powdercompact.io.history import HISTORY_COLUMNS
-
     present = set().union(*(h.columns for h in histories)) if histories else set()
     return [c for c in HISTORY_COLUMNS if c in present and c not in NOT_QUANTITIES]
 
 
 def write_table(table: dict[str, list], path) -> Path:
     """The table as CSV (floats exactly, ``repr``); written atomically."""
-    from powdercompact.io.atomic import atomic_open
 
     path = Path(path)
     names = list(table)
@@ -369,12 +369,13 @@ def read_table(path) -> dict[str, list[str]]:
 
 def plot_runs(histories: dict, y: str, x: str, path, *, title: str | None = None) -> Path:
     """``y`` against ``x`` from every run's history, one labelled curve per run (PNG)."""
+    # lazy: matplotlib loads only when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")
+    # lazy: matplotlib loads only when a figure is drawn
     from matplotlib.figure import Figure
 
-    from powdercompact.io.atomic import atomic_path
 
     fig = Figure(figsize=(6.4, 4.8), dpi=150)
     ax = fig.add_subplot()
@@ -411,7 +412,6 @@ class SweepResult:
 
 def check_outputs(runs: list[SweepRun], at: dict | None, columns, plots) -> None:
     """Refuse, before any run, a table or figure that names a column no run writes."""
-    from powdercompact.observers.history import history_columns
 
     written = set()
     for run in runs:
@@ -449,8 +449,6 @@ def sweep(scene, axes: dict[str, list], out, *, zip: bool = False, at: dict | No
     ``(y, x)`` of ``plots``. ``scheduler``, ``reuse``, ``progress`` and ``max_workers`` are
     run_many's.
     """
-    from powdercompact.io.atomic import atomic_open
-    from powdercompact.studies.runs import RunSpec, run_many
 
     study = (Sweep.from_file(scene, axes, zip) if isinstance(scene, str | Path)
              else Sweep(copy.deepcopy(scene), dict(axes), zip))

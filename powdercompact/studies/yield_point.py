@@ -41,6 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from powdercompact.unitcell import mean_and_deviatoric
+
 METHODS = ("offset", "plateau")
 
 
@@ -77,13 +79,13 @@ class YieldPoint:
 
     @property
     def Sm_sy(self) -> float:
-        """Mean stress (2 Sr + Sz) / 3."""
-        return (2 * self.Sr_sy + self.Sz_sy) / 3
+        """Mean stress (2 Sr + Sz) / 3 (unitcell.mean_and_deviatoric)."""
+        return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[0]
 
     @property
     def S_sy(self) -> float:
-        """Deviatoric measure Sz - Sr."""
-        return self.Sz_sy - self.Sr_sy
+        """Deviatoric measure Sz - Sr (unitcell.mean_and_deviatoric)."""
+        return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[1]
 
     @property
     def normal(self) -> tuple[float, float]:
@@ -120,8 +122,8 @@ def path_curve(history, start=None, stress="norm"):
         Er, Ez = np.r_[s["Er"], Er], np.r_[s["Ez"], Ez]
         Sr, Sz = np.r_[s["Sr_sy"], Sr], np.r_[s["Sz_sy"], Sz]
         if extra is not None:
-            first = {"Sm_sy": (2 * s["Sr_sy"] + s["Sz_sy"]) / 3,
-                     "S_sy": s["Sz_sy"] - s["Sr_sy"], "Sr_sy": s["Sr_sy"],
+            Sm0, S0 = mean_and_deviatoric(s["Sz_sy"], s["Sr_sy"])
+            first = {"Sm_sy": Sm0, "S_sy": S0, "Sr_sy": s["Sr_sy"],
                      "Sz_sy": s["Sz_sy"]}.get(stress, 0.0)
             extra = np.r_[first, extra]
     e = np.r_[0.0, np.cumsum(np.hypot(np.diff(Er), np.diff(Ez)))]

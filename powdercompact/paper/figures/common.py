@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.unitcell import mean_and_deviatoric
+
 SIGNED_NOTE = "FE stresses negated: compression negative, as eqs. 15-16"
 PLANE_STRAIN_PZ = 2.0 / math.sqrt(3.0)  # plane-strain yield strength over sigma_y
 DENSITY_0 = 0.64  # eqs. 9 and 12 with the random dense packing's density (paper, sec. 4.2.1)
@@ -81,11 +83,11 @@ class SurfaceData:
 
     @property
     def Sm(self) -> np.ndarray:
-        return (2.0 * self.Sr + self.Sz) / 3.0
+        return mean_and_deviatoric(self.Sz, self.Sr)[0]
 
     @property
     def S(self) -> np.ndarray:
-        return self.Sz - self.Sr
+        return mean_and_deviatoric(self.Sz, self.Sr)[1]
 
 
 # -- adapting inputs -----------------------------------------------------------------------------

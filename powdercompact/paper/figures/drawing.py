@@ -12,9 +12,11 @@ from powdercompact.paper.figures.common import CSV_COLUMNS, Curve, FigureResult
 # -- drawing -------------------------------------------------------------------------------------
 
 def _new_axes():
+    # lazy: matplotlib loads only when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")
+    # lazy: matplotlib loads only when a figure is drawn
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

@@ -6,6 +6,7 @@ import numpy as np
 
 from powdercompact.paper.figures.common import PLANE_STRAIN_PZ, Curve, FigureResult, columns
 from powdercompact.paper.figures.drawing import _hline, _need, draw
+from powdercompact.paper.slipline import block_pressure
 
 # -- Fig. 4: uniaxial geometry -------------------------------------------------------------------
 
@@ -72,7 +73,6 @@ def fig6a_cylinder(cylinder, png, uniaxial=None) -> FigureResult:
 def fig6b(uniaxial, cylinder, png) -> FigureResult:
     """pz_bar/sigma_y against a/H for sphere and cylinder, beside the slip-line solution for
     a block between opposed flat dies (:mod:`powdercompact.paper.slipline`)."""
-    from powdercompact.paper.slipline import block_pressure
 
     missing, curves = [], []
     for label, h in (("sphere", uniaxial), ("cylinder (plane strain)", cylinder)):

@@ -8,6 +8,7 @@ import numpy as np
 
 from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, SurfaceData
 from powdercompact.paper.figures.drawing import draw
+from powdercompact.unitcell import mean_and_deviatoric
 
 # -- Figs. 14-16: yield surfaces ----------------------------------------------------------------
 
@@ -62,8 +63,8 @@ def _surface_figure(surfaces, keys, png, name, title, plane, models, caption,
         ax.axvline(0, color="k", lw=0.5)
         for s in present:
             if s.loading is not None:
-                lx, ly = s.loading if plane == "rz" else (
-                    (2 * s.loading[0] + s.loading[1]) / 3, s.loading[1] - s.loading[0])
+                lx, ly = s.loading if plane == "rz" else mean_and_deviatoric(s.loading[1],
+                                                                             s.loading[0])
                 ax.plot([lx], [ly], "k*", ms=8)
         if arrows:
             for s in present:

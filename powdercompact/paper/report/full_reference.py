@@ -13,6 +13,7 @@ import logging
 import math
 from pathlib import Path
 
+from powdercompact import __version__
 from powdercompact.io.atomic import atomic_open
 
 log = logging.getLogger("powdercompact.paper.report")
@@ -23,7 +24,6 @@ FORMAT = 1
 
 def full_values_table(rows, info: dict) -> dict:
     """The table a full run stores: its header (what ran) and one entry per row."""
-    from powdercompact import __version__
 
     return {"format": FORMAT, "version": __version__, "mode": info.get("mode", "full"),
             "mesh_level": info.get("mesh_level"), "mesh": info.get("mesh"),

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from powdercompact.comparators import MODELS
 from powdercompact.paper.figures import DENSITY_0
 from powdercompact.paper.report.common import _no_data, _row
 
@@ -18,8 +19,6 @@ def _phi(model_fn: Callable, s, **kw) -> float:
 
 
 def _inside(surfaces) -> list[dict]:
-    from powdercompact.comparators import MODELS
-
     sec = "4.4"
     g, f = MODELS.get("gurson")(), MODELS.get("fleck")()
     rows = []

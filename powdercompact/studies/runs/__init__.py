@@ -35,7 +35,6 @@ undeformed cell and could refuse a reachable one. run.json holds the resolved sc
 from powdercompact.runner import History
 from powdercompact.studies.runs.engines import _Dask, _engine, _Processes, _Serial
 from powdercompact.studies.runs.scenes import (
-    _PROPORTIONAL_PSI,
     _STRAIN_KEYS,
     _with_checkpoints,
     resolve_relative,
@@ -56,7 +55,7 @@ from powdercompact.studies.runs.storage import (
 from powdercompact.studies.runs.task import execute
 
 __all__ = [
-    "RUNS", "SPEC_FILE", "_PROPORTIONAL_PSI", "_STRAIN_KEYS", "History", "RunSpec", "_Dask",
+    "RUNS", "SPEC_FILE", "_STRAIN_KEYS", "History", "RunSpec", "_Dask",
     "_Processes", "_Serial", "_clear", "_completed", "_engine", "_failed", "_order",
     "_with_checkpoints", "_write_spec", "execute", "last_checkpoint", "load_history", "log",
     "resolve_relative", "run_dir", "run_many", "validated",

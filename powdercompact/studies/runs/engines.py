@@ -64,6 +64,7 @@ class _Processes:
 
 class _Dask:
     def __init__(self, scheduler):
+        # lazy: distributed loads only for a Dask scheduler
         from distributed import Client
 
         if isinstance(scheduler, Client):
@@ -78,6 +79,7 @@ class _Dask:
         return future
 
     def wait(self, futures):
+        # lazy: distributed loads only for a Dask scheduler
         from distributed import wait
 
         done, _ = wait(list(futures), return_when="FIRST_COMPLETED")

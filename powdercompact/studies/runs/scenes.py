@@ -5,19 +5,32 @@ from __future__ import annotations
 import copy
 import math
 
-from powdercompact.unitcell import density_at
+from powdercompact.loadpaths import LOADPATHS, LoadPath
+from powdercompact.scene import Geometry, Scene
+from powdercompact.unitcell import density_at, density_rate
 
 _STRAIN_KEYS = ("to_Ez", "to_Er")
-_PROPORTIONAL_PSI = {"isostatic": 1.25, "closed_die": 1.5}
 
 
 # -- scenes ------------------------------------------------------------------------------------
 
 def validated(scene: dict) -> dict:
     """The scene with every default filled in (what run.json stores)."""
-    from powdercompact.scene import Scene
-
     return Scene.model_validate(scene).to_dict()
+
+
+def stage_path(stage: dict) -> LoadPath:
+    """The LoadPath a [[load.stage]] dict names, built from the keys its class declares."""
+    cls = LOADPATHS.get(stage["kind"])
+    declared = {k: v for k, v in stage.items() if k in cls.Parameters.model_fields}
+    return cls.from_parameters(cls.Parameters.model_validate(declared))
+
+
+def _section(scene: dict) -> str:
+    try:
+        return Geometry.model_validate(scene.get("geometry", {})).section
+    except ValueError:  # the scene's own validation reports it, with its key
+        return "axisymmetric"
 
 
 def resolve_relative(scene: dict, start: dict) -> dict:
@@ -31,18 +44,17 @@ def resolve_relative(scene: dict, start: dict) -> dict:
     key = keys[0]
     delta = float(stage[key])
     Er0, Ez0 = float(start["Er"]), float(start["Ez"])
-    kind = stage["kind"]
-    psi_pi = stage.get("psi_pi", _PROPORTIONAL_PSI.get(kind))
-    if psi_pi is None:  # radial, uniaxial: one driven wall, the strain target is exact
+    path = stage_path(stage)
+    if path.psi is None:  # radial, uniaxial: one driven wall, the strain target is exact
         stage[key] = (Er0 if key == "to_Er" else Ez0) + delta
         return scene
-    c, s = math.cos(psi_pi * math.pi), math.sin(psi_pi * math.pi)
-    length = delta / (c if key == "to_Er" else s)
+    start0 = (Er0, Ez0)
+    target = (Er0 if key == "to_Er" else Ez0) + delta
+    length = path.length_to(key[3:], target, start0)
     del stage[key]
     # the parent's density scaled along the path (eq. 1), so the meshed volume carries over
-    ratio = density_at(Er0 + c * length, Ez0 + s * length) / density_at(Er0, Ez0)
-    stage["to_density"] = float(start["density"]) * ratio if "density" in start else (
-        density_at(Er0 + c * length, Ez0 + s * length))
+    ratio = math.exp(length * density_rate(*path.direction(), _section(scene)))
+    stage["to_density"] = float(start.get("density", density_at(Er0, Ez0))) * ratio
     return scene
 
 

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.io.runinfo import read_run_json, write_run_json
+from powdercompact.observers.checkpoint import load_checkpoint
 from powdercompact.runner import History
 from powdercompact.studies.runs.engines import _engine
 from powdercompact.studies.runs.scenes import _with_checkpoints, resolve_relative, validated
@@ -53,7 +55,6 @@ def _order(specs, out_dir) -> dict[str, RunSpec]:
 
 def _mark_interrupted(directory: Path) -> None:
     """A run whose worker was stopped: its run.json says "interrupted" instead of "running"."""
-    from powdercompact.io.runinfo import read_run_json, write_run_json
 
     try:
         info = read_run_json(directory / "run.json")
@@ -94,6 +95,7 @@ def run_many(specs, out_dir, *, scheduler=None, reuse=True, progress=True,
     running: dict[object, str] = {}
     bar = None
     if progress:
+        # lazy: tqdm loads only for a progress bar
         from tqdm import tqdm
 
         bar = tqdm(total=len(by_name), desc="runs", unit="run", file=sys.stderr,
@@ -134,8 +136,6 @@ def run_many(specs, out_dir, *, scheduler=None, reuse=True, progress=True,
             try:
                 checkpoint = last_checkpoint(run_dir(out_dir, p))
                 if spec.relative:
-                    from powdercompact.observers.checkpoint import load_checkpoint
-
                     scene = resolve_relative(scene, load_checkpoint(checkpoint).measures)
             except Exception as exc:
                 finish(spec.name, _failed(spec.name, directory, f"{type(exc).__name__}: {exc}"))

@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from powdercompact.io.atomic import atomic_open
-from powdercompact.io.history import read_history
-from powdercompact.runner import History
+from powdercompact.io.runinfo import read_run_json
+from powdercompact.observers.checkpoint import CheckpointError, load_checkpoint
+from powdercompact.runner.history import load_history as load_history
 from powdercompact.studies.runs.spec import RunSpec
 
 RUNS = "runs"
@@ -23,30 +22,8 @@ def run_dir(out_dir, name: str) -> Path:
     return Path(out_dir) / RUNS / name
 
 
-def load_history(directory) -> History:
-    """The History of a run from its folder (history.csv, or the .part of a failed run, and
-    run.json); ``stages`` is rebuilt from run.json's per-stage increment counts."""
-    from powdercompact.io.runinfo import read_run_json
-
-    directory = Path(directory)
-    info = read_run_json(directory / "run.json")
-    path = directory / "history.csv"
-    if not path.exists():
-        path = directory / "history.csv.part"
-    columns = (read_history(path) if path.exists()
-               else {c: np.zeros(0) for c in info.get("history_columns", [])})
-    n = len(next(iter(columns.values()))) if columns else 0
-    stages = np.concatenate([np.full(int(s.get("increments", 0)), int(s["stage"]), np.int64)
-                             for s in info.get("stages", [])] or [np.zeros(0, np.int64)])
-    if len(stages) != n:  # a run killed mid-stage: its rows after the last summary
-        last = int(stages[-1]) + 1 if len(stages) else 1
-        stages = np.concatenate([stages[:n], np.full(max(n - len(stages), 0), last, np.int64)])
-    return History(columns, stages, info, directory)
-
-
 def last_checkpoint(directory) -> Path:
     """The checkpoint a completed run wrote after its last stage."""
-    from powdercompact.io.runinfo import read_run_json
 
     directory = Path(directory)
     info = read_run_json(directory / "run.json")
@@ -72,7 +49,6 @@ def _completed(directory: Path, scene: dict, checkpoint: str | None,
     """Whether the run in ``directory`` can be reused: completed, the same scene (and parent
     checkpoint), and, for a ``parent`` of other runs, a last checkpoint that verifies (format,
     content digest): a damaged one makes the run run again, never fail its children."""
-    from powdercompact.io.runinfo import read_run_json
 
     try:
         info = read_run_json(directory / "run.json")
@@ -89,8 +65,6 @@ def _completed(directory: Path, scene: dict, checkpoint: str | None,
 
 
 def _verifies(directory: Path) -> bool:
-    from powdercompact.observers.checkpoint import CheckpointError, load_checkpoint
-
     try:
         load_checkpoint(last_checkpoint(directory))
     except (CheckpointError, FileNotFoundError, OSError, ValueError):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from powdercompact.runner import History
+from powdercompact.runner import History, resume, run_scene
+from powdercompact.scene import Scene
 
 # -- the task ----------------------------------------------------------------------------------
 
@@ -17,8 +18,6 @@ def execute(name: str, scene: dict, directory: str, checkpoint: str | None = Non
 
     This is the one task function every engine runs (local processes, Dask workers, serial).
     """
-    from powdercompact.runner import resume, run_scene
-    from powdercompact.scene import Scene
 
     t0 = time.perf_counter()
     directory = Path(directory)
