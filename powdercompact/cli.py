@@ -175,7 +175,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     _not_a_file(args.out)
     # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import check_contents, hold
-    from powdercompact.runner import continue_run, run_scene
     from powdercompact.runner.preflight import prepare
     from powdercompact.signals import stop_on_signals
 
@@ -184,8 +183,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         check_contents(out, overwrite=args.overwrite, resume=args.resume)
         progress = not args.quiet and sys.stderr.isatty()
         if args.resume:
+            # lazy: looked up at call time (the runner a test puts in its place is used)
+            from powdercompact.runner import continue_run
+
             continue_run(scene, out, progress=progress)
         else:
+            # lazy: looked up at call time (the runner a test puts in its place is used)
+            from powdercompact.runner import run_scene
+
             run_scene(scene, out, progress=progress, prepared=prepared)
     return 0
 

@@ -53,9 +53,13 @@ def _small_strain(scene, model) -> list[str]:
         if key in ("to_Ez", "to_Er"):
             worst = max(worst, -value)
         elif key == "to_density" and value > density:
-            # ln(density) grows by -(2 Er + Ez) (eq. 1): some strain exceeds a third of that
-            worst = max(worst, math.log(value / density) / (3 if stage.kind == "isostatic"
-                                                            else 1))
+            path = stage.load_path()
+            length = path.length_to("density", value, (0.0, 0.0), density,
+                                    scene.geometry.section)
+            if length is None:  # one wall free: no strain exceeds ln(density ratio) (eq. 1)
+                worst = max(worst, math.log(value / density))
+            else:  # the larger strain component along the path's direction
+                worst = max(worst, length * max(abs(c) for c in path.direction()))
             density = value
     if worst <= SMALL_STRAIN_LIMIT:
         return []
