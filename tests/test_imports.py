@@ -5,6 +5,7 @@ layers"). Every import statement counts, those inside functions included."""
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from pathlib import Path
 
@@ -20,6 +21,7 @@ def module_name(path: Path) -> str:
 MODULES = {module_name(p): p for p in PACKAGE.rglob("*.py")}
 
 
+@functools.cache
 def imports(path: Path) -> list[tuple[str, int, bool]]:
     """(imported powdercompact module, line, inside a function) of each import in ``path``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
