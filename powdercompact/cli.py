@@ -64,8 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="continue the run in DIR (killed or interrupted) from its last "
                        "checkpoint; give the same SCENE")
 
-    check = sub.add_parser("check", help="validate a scene and print what it would run")
-    check.add_argument("scene", type=Path, metavar="SCENE.toml")
+    check = sub.add_parser("check", help="validate a scene and print what it would run; "
+                           "without a scene, list what is installed")
+    check.add_argument("scene", type=Path, metavar="SCENE.toml", nargs="?")
 
     sub.add_parser("models", help="list the installed comparator models")
 
@@ -172,6 +173,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run SCENE into --out, which this process owns (locked) for the whole run."""
     scene = _load(args.scene)  # before anything touches --out: a bad scene writes nothing
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import check_contents, hold
     from powdercompact.runner.preflight import prepare
     from powdercompact.signals import stop_on_signals
@@ -181,10 +183,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         check_contents(out, overwrite=args.overwrite, resume=args.resume)
         progress = not args.quiet and sys.stderr.isatty()
         if args.resume:
+            # lazy: looked up at call time (the runner a test puts in its place is used)
             from powdercompact.runner import continue_run
 
             continue_run(scene, out, progress=progress)
         else:
+            # lazy: looked up at call time (the runner a test puts in its place is used)
             from powdercompact.runner import run_scene
 
             run_scene(scene, out, progress=progress, prepared=prepared)
@@ -197,8 +201,16 @@ def _not_a_file(out: Path) -> None:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    """Everything ``run`` does before its first increment (the model built), then a summary."""
+    """Everything ``run`` does before its first increment (the model built), then a summary;
+    without a scene, the materials, load paths, walls and comparators installed."""
+    if args.scene is None:
+        # lazy: a command loads only what it needs (`check` answers at once)
+        from powdercompact.installed import installed_table
+
+        print(installed_table(), end="")
+        return 0
     scene = _load(args.scene)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.runner.preflight import prepare
 
     prepared = prepare(scene, args.scene)
@@ -210,6 +222,7 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_models(args: argparse.Namespace) -> int:
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.comparators.listing import models_table
 
     print(models_table(), end="")
@@ -226,6 +239,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if not any(args.run_dir.rglob("*.pvd")):
         raise UsageError(f"no VTK series (*.pvd) under {args.run_dir}: ask the scene for "
                          "frames ([output] vtk_every, vtk_at_Ez or vtk_at_density)")
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.render import render_run
 
     chosen = args.field or args.frame is not None or args.all or args.range
@@ -243,6 +257,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_fig5(args: argparse.Namespace) -> int:
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import hold
     from powdercompact.paper.fig5 import fig5
     from powdercompact.signals import stop_on_signals
@@ -260,6 +275,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {args.out} exists and is not a directory")
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.studies.sweeps import parse_plot, sweep
 
     # One line per run from the study; each run's own stage lines would break up the bar.
@@ -271,6 +287,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     columns = [c.strip() for c in args.columns.split(",")] if args.columns else None
     plots = [parse_plot(text) for text in args.plots or ["Sz_sy:Ez"]]
     if args.dry_run:
+        # lazy: a command loads only what it needs (`check` answers at once)
         from powdercompact.studies.sweeps import Sweep, check_outputs
 
         runs = Sweep.from_file(args.scene, axes, args.zip).runs()
@@ -295,6 +312,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def _pairs(texts: list[str], option: str) -> dict[str, list]:
     """{key: values} of repeated ``option KEY=V1,V2``; a key given twice is refused."""
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.studies.sweeps import parse_set
 
     pairs = [parse_set(text) for text in texts]
@@ -309,6 +327,7 @@ def _pairs(texts: list[str], option: str) -> dict[str, list]:
 def cmd_paper(args: argparse.Namespace) -> int:
     """The paper's study into --out (locked); its finished runs are reused unless --fresh."""
     _not_a_file(args.out)
+    # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.io.outdir import hold
     from powdercompact.paper.reproduce import run_paper
     from powdercompact.signals import stop_on_signals
@@ -329,9 +348,9 @@ def summary(scene: Scene) -> list[str]:
              f", file {g.file}" if g.kind == "mesh" else "")
     mesh = {"rectangle": f"{m.nx} x {m.ny}", "mesh": "from file"}.get(
         g.kind, f"level {m.level}, grading {m.grading:g}")
-    stages = [f"  {n}. {s.kind}"
-              + (f" (psi = {s.psi_pi:g} pi)" if s.kind == "proportional" else "")
-              + (f" to {s.stop[0][3:]} = {s.stop[1]:g}" if s.stop else " to zero load")
+    stages = [f"  {n}. {s.load_path().describe()}"
+              + (f" to {s.stop[0][3:]} = {s.stop[1]:g}" if s.stop
+                 else " to zero load" if s.path_class.force_controlled else "")
               for n, s in enumerate(scene.stages, 1)]
     vtk = [f"every {out.vtk_every} increments"] if out.vtk_every else []
     vtk += [f"at Ez {', '.join(f'{e:g}' for e in out.vtk_at_Ez)}"] if out.vtk_at_Ez else []
@@ -342,8 +361,9 @@ def summary(scene: Scene) -> list[str]:
                                           if scene.scene.description else ""),
         f"geometry   {g.kind}, {g.section}, R0 = {g.radius:g}{shape}",
         f"mesh       {m.element}/{m.pressure}, {mesh}",
-        f"material   {mat.model}: E = {mat.E:g}, nu = {mat.nu:g}, sigma_y = {mat.sigma_y:g}, "
-        f"hardening = {mat.hardening:g}",
+        f"material   {mat.model}: " + ", ".join(f"{k} = {v:g}" for k, v in
+                                                mat.parameters.model_dump().items()
+                                                if isinstance(v, int | float)),
         f"kinematics {scene.kinematics.strain} strain",
         f"walls      {', '.join(scene.walls()) or 'none'}",
         "load", *stages,

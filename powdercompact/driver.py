@@ -11,6 +11,7 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from powdercompact.errors import SolverFailure
 from powdercompact.solver.active_set import solve_with_contact
@@ -22,6 +23,24 @@ from powdercompact.solver.stepping import StepOptions, run_steps
 from powdercompact.solver.wall_control import unload
 
 log = logging.getLogger(__name__)
+
+
+@dataclass
+class _Shorten:
+    """An attempt not made: the step is to end at ``retry_factor`` of itself (a turning point)."""
+
+    retry_factor: float
+    message: str
+    converged: bool = False
+
+
+def _next_turn(path, t, dt):
+    """A _Shorten when the step t -> t + dt passes one of the path's breakpoints, else None."""
+    tol = 1e-12 * max(abs(t), 1.0)
+    for b in path.breakpoints():
+        if t + tol < b < t + dt - tol:
+            return _Shorten((b - t) / dt, f"landing on the path's turning point at t = {b:.6g}")
+    return None
 
 
 @dataclass
@@ -58,6 +77,24 @@ class Increment:
     counts: Counts = field(default_factory=Counts)
 
 
+@dataclass
+class Snapshot:
+    """The committed state of a Driver: everything its next increment reads. A checkpoint
+    stores one (observers.checkpoint), a restart restores it; nothing else reaches in.
+
+    tangent: the CSR data of the predictor tangent on the model's fixed sparsity pattern (None
+    before the first increment); counters: the run's totals (``total_iterations``,
+    ``cutbacks`` as ints, ``counts``, ``pending`` as Counts dicts), {} to leave a driver's own.
+    """
+
+    cell: CellState
+    f_int: np.ndarray | None
+    measures: dict
+    iterations: int
+    tangent: np.ndarray | None = None
+    counters: dict = field(default_factory=dict)
+
+
 def initial_cell(model) -> CellState:
     return CellState(np.zeros(model.system.n_dofs), model.system.initial_state(),
                      {k: np.zeros(0, dtype=np.int64) for k in model.walls},
@@ -86,6 +123,40 @@ class Driver:
         self.last = None
         self.on_step = None  # on_step(stage_state) after each increment inside a stage (restarts)
         self.landers = []  # one per strain-driven stage: its landing trials
+
+    # -- state ---------------------------------------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        """The committed state, sharing its arrays (none is ever changed in place)."""
+        c, last = self.cell, self.last
+        cell = CellState(c.u, dict(c.material), dict(c.active), dict(c.positions), c.step,
+                         c.stage)
+        counters = {"total_iterations": int(self.total_iterations),
+                    "cutbacks": int(self.cutbacks), "counts": self.counts.as_dict(),
+                    "pending": self.pending.as_dict()}
+        return Snapshot(cell, None if last is None else last.f_int,
+                        {} if last is None else dict(last.measures),
+                        0 if last is None else int(last.iterations),
+                        None if self.predictor is None else self.predictor[1].data, counters)
+
+    def restore(self, snap: Snapshot) -> None:
+        """Continue from ``snap``, whose cell holds exactly this model's walls. ``last``
+        becomes an Increment of the stored measures and internal forces (no element response
+        is stored); the counters are taken over when the snapshot has them."""
+        m = self.model
+        cell = snap.cell.copy()
+        for label, wall in m.walls.items():
+            wall.position = cell.positions[label]
+        self.cell = cell
+        self.last = Increment(m, cell, dict(snap.measures), None, np.array(snap.f_int),
+                              int(snap.iterations), [])
+        pattern = m.system.pattern
+        self.predictor = None
+        if snap.tangent is not None and snap.tangent.shape == pattern.indices.shape:
+            K = sp.csr_matrix((np.array(snap.tangent), pattern.indices, pattern.indptr),
+                              shape=pattern.shape)
+            self.predictor = (np.array(snap.f_int), K)
+        for key, value in snap.counters.items():
+            setattr(self, key, Counts(**value) if isinstance(value, dict) else int(value))
 
     @property
     def walls(self) -> dict:
@@ -191,12 +262,16 @@ class Driver:
         # a restart inside the stage keeps the stage's own start (its density included)
         rho0 = (float(resume["start_density"]) if resume is not None and "start_density" in resume
                 else float(self.committed_measures()["density"]))
-        t_end = stop.t_end(path, start, start_density=rho0)
+        path.begin(start, rho0, m.section)
+        t_end = stop.t_end(path, start, start_density=rho0, section=m.section)
         lander = Lander(lambda t, dt: self.trial(path, start, t, dt))
         self.landers.append(lander)
         ended = {}
 
         def attempt(t, dt):
+            turn = _next_turn(path, t, dt)
+            if turn is not None:  # land on the path's turning point first
+                return turn
             targets = [stop.landing] if stop.landing is not None else []
             for obs in self.observers:
                 targets += getattr(obs, "landing_targets", lambda: [])()

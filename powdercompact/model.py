@@ -79,10 +79,10 @@ class UnitCellModel:
     def where(self, path, start, t) -> str:
         """The driven strains at control ``t`` of ``path`` from ``start`` = (Er, Ez), as the user
         reads them ("Ez = -0.0263"; both strains when both walls are driven)."""
-        d = path.direction()
-        parts = [f"{name} = {start[k] + t * d[k]:.4g}" for label, (name, k)
+        strains = path.strains(start, t)  # a path with turning points knows its own (Er, Ez)
+        parts = [f"{name} = {strains[k]:.4g}" for label, (name, k)
                  in WALL_STRAINS.items() if label in path.walls]
-        return ", ".join(parts) or f"Ez = {start[1] + t * d[1]:.4g}"
+        return ", ".join(parts) or f"Ez = {strains[1]:.4g}"
 
     def describe_positions(self, positions) -> str:
         """Wall positions as strains ("Ez = -0.1, Er = -0.1")."""

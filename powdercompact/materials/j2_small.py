@@ -10,8 +10,14 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from pydantic import Field, model_validator
 
-from powdercompact.materials.base import Material, Response, check_parameter
+from powdercompact.materials.base import (
+    ElasticParameters,
+    Material,
+    Response,
+    check_parameter,
+)
 from powdercompact.materials.tensors import I4_DEV, ddot, dev, dyad
 
 
@@ -37,13 +43,19 @@ class ScalarReturn(NamedTuple):
     norm: np.ndarray  # (...) |s_trial| at plastic points, 1 elsewhere (N = s_trial / norm)
 
 
+def _at(H, plastic):
+    """H at the plastic points: a scalar stays a scalar, an array (...) is masked."""
+    return H[plastic] if np.ndim(H) else H
+
+
 def scalar_return(q_trial, alpha, G, H, sigma_y) -> ScalarReturn:
     """Box 7.3, steps 2-4, for the von Mises trial stress q_trial.
 
     2. yield_check: phi_trial = q_trial - (sigma_y + H alpha); plastic where phi_trial exceeds
        YIELD_TOL sigma_y(alpha), so a converged point re-evaluated on its own yield surface is
        not flagged plastic or elastic at random by round-off
-    3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening),
+    3. return_mapping: dgamma = phi_trial / (3G + H) (closed form, linear hardening; H and
+       sigma_y may be arrays (...), the tangent line of a nonlinear law at each point's end),
        beta = 1 - 3G dgamma / q_trial, alpha = alpha + dgamma
     4. consistent_tangent, eq. (7.120) without its volumetric term, N = s_trial / |s_trial|:
        D = 2G beta I_dev + b N (x) N, b = 6G^2 (dgamma / q_trial - 1 / (3G + H)) (0 if elastic)
@@ -52,6 +64,7 @@ def scalar_return(q_trial, alpha, G, H, sigma_y) -> ScalarReturn:
     phi_trial = q_trial - (sigma_y + H * alpha)
     plastic = phi_trial > YIELD_TOL * (sigma_y + H * alpha)
     # 3. return_mapping
+    H = _at(H, plastic)  # the slope at the plastic points (one per point for a nonlinear law)
     dgamma = phi_trial[plastic] / (3.0 * G + H)
     beta = np.ones_like(q_trial)
     beta[plastic] = 1.0 - 3.0 * G * dgamma / q_trial[plastic]
@@ -107,12 +120,43 @@ def radial_return_principal(eps_e_trial, alpha, G, H, sigma_y) -> PrincipalRetur
     return PrincipalReturn(r.beta[..., None] * s_trial, r.alpha, r.beta, D3, shear, r.plastic)
 
 
+YIELD_STRAIN = (1e-6, 1.0)  # allowed sigma_y / E
+
+
+class J2Parameters(ElasticParameters):
+    """[material] keys of J2: E, nu, sigma_y and the linear hardening modulus H."""
+
+    sigma_y: float = Field(1.0, ge=1e-12, le=1e15,
+                           description="initial yield stress; the unit of the *_sy columns")
+    hardening: float = Field(0.0, ge=0, le=1e15,
+                             description="H of sigma_y(alpha) = sigma_y + H alpha")
+
+    @model_validator(mode="after")
+    def _ratios(self) -> J2Parameters:
+        problems = []
+        if not YIELD_STRAIN[0] <= self.sigma_y / self.E <= YIELD_STRAIN[1]:
+            problems.append(f"sigma_y: sigma_y / E must lie in {YIELD_STRAIN[0]:g}..."
+                            f"{YIELD_STRAIN[1]:g} (got {self.sigma_y / self.E:.3g}); only the "
+                            "ratio matters, and outside it the force floors lose their meaning")
+        if self.hardening > self.E:
+            problems.append(f"hardening: must be <= E (got {self.hardening!r} > {self.E!r})")
+        if problems:
+            raise ValueError("\n".join(problems))
+        return self
+
+
 class J2SmallStrain(Material):
     """J2 parameters, state and the small-strain update; J2 (j2_finite) adds the finite-strain one.
 
     Parameters E, nu, sigma_y and hardening = H (the same names as the scene's [material]).
     State: "eps_p" (..., 3, 3) plastic strain, "alpha" (...) accumulated equivalent plastic strain.
     """
+
+    Parameters = J2Parameters
+
+    @classmethod
+    def perfectly_plastic(cls, params) -> bool:
+        return params.hardening == 0
 
     def __init__(self, E, nu, sigma_y, hardening=0.0):
         super().__init__(E, nu)
@@ -124,6 +168,13 @@ class J2SmallStrain(Material):
         """sigma_y(alpha) = sigma_y + H alpha."""
         return self.sigma_y + self.H * np.asarray(alpha)
 
+    def linearised_law(self, eps_e_trial, alpha):
+        """(H, sigma_y0) of the hardening line sigma_y0 + H alpha the return uses: the law
+        itself for linear hardening. A nonlinear law returns, per point (arrays (...)), its
+        tangent line at the point's end of the step, so that the closed-form return lands on
+        the law and the tangent is the consistent one (de Souza Neto et al. 2008, Box 7.4)."""
+        return self.H, self.sigma_y
+
     def initial_state(self, shape):
         shape = tuple(shape)
         return {"eps_p": np.zeros(shape + (3, 3)), "alpha": np.zeros(shape)}
@@ -131,7 +182,8 @@ class J2SmallStrain(Material):
     def update_small(self, eps, state):
         """Radial return on eps_e_trial = eps - eps_p; eps_p += (1 - beta) dev(eps_e_trial)."""
         eps_e_trial = eps - state["eps_p"]
-        ret = radial_return(eps_e_trial, state["alpha"], self.G, self.H, self.sigma_y)
+        law = self.linearised_law(eps_e_trial, state["alpha"])
+        ret = radial_return(eps_e_trial, state["alpha"], self.G, *law)
         p = ret.plastic
         eps_p = state["eps_p"].copy()
         eps_p[p] += (1.0 - ret.beta[p])[..., None, None] * dev(eps_e_trial[p])

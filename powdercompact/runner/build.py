@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
 
 from powdercompact.errors import PowderCompactError
+from powdercompact.loadpaths.stops import StopRule, stop_rule
+from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, read_mesh
+from powdercompact.model import UnitCellModel
+from powdercompact.solver.newton import NewtonOptions
+from powdercompact.solver.stepping import StepOptions
 
 SURFACE_SETS = ("axis", "symmetry", "surface")
 
@@ -20,7 +24,6 @@ class ModelBuildError(PowderCompactError, ValueError):
 
 def build_mesh(scene):
     """The mesh the scene describes, with ordered node sets "axis", "symmetry", "surface"."""
-    from powdercompact.mesh import QuarterDisk
 
     g, m = scene.geometry, scene.mesh
     if g.kind in ("sphere", "cylinder"):
@@ -36,7 +39,6 @@ def _with_surface(nodes, cells, element, node_sets, surface, source):
     The model reads the surface as a sorted node set and takes its order as the order along the
     surface (from the equator to the pole), as the built-in quarter disk numbers it.
     """
-    from powdercompact.mesh import MeshFile
 
     surface = np.asarray(surface, dtype=np.int64)
     rest = np.setdiff1d(np.arange(len(nodes)), surface)
@@ -52,7 +54,6 @@ def _with_surface(nodes, cells, element, node_sets, surface, source):
 def _rectangle_mesh(g, m):
     """A rectangle [0, width] x [0, height]: axis = left, symmetry = bottom, and the surface
     the walls act on = the right side (bottom to top) then the top (right to left)."""
-    from powdercompact.mesh import Rectangle
 
     if not (math.isclose(g.width, g.radius, rel_tol=1e-12)
             and math.isclose(g.height, g.radius, rel_tol=1e-12)):
@@ -71,7 +72,6 @@ def _rectangle_mesh(g, m):
 
 def _file_mesh(path, element):
     """A mesh file of the [mesh] element family with node sets axis, symmetry and surface."""
-    from powdercompact.mesh import MeshError, read_mesh
 
     try:
         mesh = read_mesh(path, element=element)
@@ -94,24 +94,16 @@ def _file_mesh(path, element):
 
 
 def build_material(scene):
-    """The registered material with the [material] parameters its constructor accepts."""
-    from powdercompact.materials import MATERIALS
-
+    """The registered material of [material], built from the parameters it declares."""
     spec = scene.material
-    cls = MATERIALS.get(spec.model)
-    params = inspect.signature(cls).parameters
-    takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
-    kwargs = {k: getattr(spec, k) for k in ("E", "nu", "sigma_y", "hardening")
-              if takes_any or k in params}
     try:
-        return cls(**kwargs)
-    except TypeError as exc:
+        return spec.build()
+    except (TypeError, ValueError) as exc:
         raise ModelBuildError(f"[material] model {spec.model!r}: {exc}") from None
 
 
 def build_model(scene):
     """The UnitCellModel of a scene: mesh, material, section, strain, pressure and walls."""
-    from powdercompact.model import UnitCellModel
 
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                          section=scene.geometry.section, strain=scene.kinematics.strain,
@@ -119,15 +111,10 @@ def build_model(scene):
 
 
 def build_stage(stage):
-    """(LoadPath, StopRule) of one [[load.stage]]; an unload stage gets an empty stop rule."""
-    from powdercompact import loadpaths as lp
-
-    paths = {"uniaxial": lp.Uniaxial, "closed_die": lp.ClosedDie, "isostatic": lp.Isostatic,
-             "radial": lp.RadialCompression, "unload": lp.Unload}
-    path = (lp.Proportional(stage.psi_pi * math.pi) if stage.kind == "proportional"
-            else paths[stage.kind]())
+    """(LoadPath, StopRule) of one [[load.stage]]: the registered path of its kind, built from
+    the keys it declares; a stage without a stop key gets an empty stop rule."""
     stop = stage.stop
-    return path, (lp.stop_rule(**{stop[0]: stop[1]}) if stop else lp.StopRule())
+    return stage.load_path(), (stop_rule(**{stop[0]: stop[1]}) if stop else StopRule())
 
 
 def build_stages(scene):
@@ -137,8 +124,6 @@ def build_stages(scene):
 
 def solver_options(scene, model):
     """(NewtonOptions, StepOptions) from [stepping]; the floors scale with E R0^2 and R0."""
-    from powdercompact.solver.newton import NewtonOptions
-    from powdercompact.solver.stepping import StepOptions
 
     st = scene.stepping
     newton = NewtonOptions(tol=st.tolerance, max_iterations=st.max_iterations,
