@@ -224,7 +224,7 @@ def test_registry_metadata():
     with pytest.raises(ValueError, match="Q4, Q8, Q9, T3, T6"):
         get_family("Q5")
     with pytest.raises(ValueError, match="triangle6"):
-        family_for_meshio_type("hexahedron")
+        family_for_meshio_type("tetra")
 
 
 def test_pressure_bases():

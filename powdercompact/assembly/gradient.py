@@ -1,16 +1,17 @@
 """Displacement-gradient operator in the components of H that can be non-zero.
 
 Axisymmetric (r, z, theta): H_rr = du_r/dR, H_rz = du_r/dZ, H_zr = du_z/dR, H_zz = du_z/dZ and the
-hoop term H_tt = u_r / R; plane strain drops the hoop term. The entries come from the sympy
-derivation in powdercompact.elements.derive (``gradient_entries``). Working on these 5 (or 4)
-components instead of all 9 keeps the element kernels about 3x cheaper.
+hoop term H_tt = u_r / R; plane strain drops the hoop term; in 3d all nine H_ij = du_i/dX_j. The
+entries come from the sympy derivation in powdercompact.elements.derive (``gradient_entries``).
+Working on these 5 (or 4) components instead of all 9 keeps the 2D element kernels about 3x
+cheaper.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.elements.generated import gradient_entries
+from powdercompact.elements.generated import GRADIENT_COORDINATES, gradient_entries
 
 
 def components(section) -> tuple[np.ndarray, np.ndarray]:
@@ -20,17 +21,19 @@ def components(section) -> tuple[np.ndarray, np.ndarray]:
 
 
 def gradient_operator(geom) -> np.ndarray:
-    """B (e, q, a*d, c): H_c = sum_l B[e, q, l, c] u_l, with l = 2 a + d and c a component."""
-    n_e, n_q, n_a, _ = geom.dNdX.shape
+    """B (e, q, a*d, c): H_c = sum_l B[e, q, l, c] u_l, with l = dim a + d and c a component."""
+    n_e, n_q, n_a, dim = geom.dNdX.shape
     ci, cj = components(geom.section)
     col = {(i, j): c for c, (i, j) in enumerate(zip(ci, cj, strict=True))}
-    B = np.zeros((n_e, n_q, n_a, 2, len(ci)))
-    N = np.broadcast_to(geom.N[None], (n_e, n_q, n_a))
-    terms = {"N": N, "dNdR": geom.dNdX[..., 0], "dNdZ": geom.dNdX[..., 1],
-             "N/R": N / geom.R[..., None]}
+    B = np.zeros((n_e, n_q, n_a, dim, len(ci)))
+    terms = {f"dNd{x}": geom.dNdX[..., k]
+             for k, x in enumerate(GRADIENT_COORDINATES[geom.section])}
+    if geom.axisymmetric:
+        N = np.broadcast_to(geom.N[None], (n_e, n_q, n_a))
+        terms |= {"N": N, "N/R": N / geom.R[..., None]}
     for d, i, j, kind in gradient_entries(geom.section):
         B[:, :, :, d, col[(i, j)]] = terms[kind]
-    return B.reshape(n_e, n_q, 2 * n_a, len(ci))
+    return B.reshape(n_e, n_q, dim * n_a, len(ci))
 
 
 def to_full(Hc, section) -> np.ndarray:

@@ -2,6 +2,8 @@
 
 Assembles only what the scene asked for: small strain has no geometric terms, an elastic
 material has no plastic state to update, a displacement-only element has no condensed block.
+A hexahedral mesh (H8, H27) goes with section "3d": three displacement components a node, the
+nine-component gradient and the material's general 3x3 path.
 """
 
 from __future__ import annotations
@@ -32,8 +34,9 @@ class MechanicalSystem:
         # keeps the general 3x3 path, the reference it is tested against.
         self.kinematics = KINEMATICS[strain](section, reduced)
         self.formulation = make_formulation(pressure, self.geom, points)
-        self.edofs = element_dofs(mesh.cells)
-        self.n_dofs = 2 * len(mesh.nodes)
+        self.dim = self.geom.dim
+        self.edofs = element_dofs(mesh.cells, self.dim)
+        self.n_dofs = self.dim * len(mesh.nodes)
         self.pattern = SparsePattern(self.edofs, self.n_dofs)
 
     def initial_state(self) -> dict:
@@ -44,7 +47,8 @@ class MechanicalSystem:
         return displacement_gradient(self.B, u[self.edofs], self.geom.section)
 
     def evaluate(self, u, state, tangent=True):
-        """Return (f_int (n_dofs,), K csr or None, ElementResponse) at u from ``state``."""
+        """Return (f_int (n_dofs,), K csr or None, ElementResponse) at u from ``state``;
+        dof dim n + d is component d of node n."""
         H = self.gradient(u)
         mat = self.kinematics.update(self.material, H, state)
         resp = self.formulation.response(self.B, H, mat, self.material, self.kinematics,

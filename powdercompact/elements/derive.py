@@ -13,6 +13,7 @@ canonical order); (3) numpy source. Output depends only on these inputs and the 
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -22,7 +23,7 @@ from sympy.printing.numpy import NumPyPrinter
 from powdercompact.io.atomic import atomic_open
 
 GENERATED_PATH = Path(__file__).with_name("generated.py")
-XI, ETA, S = sp.symbols("xi eta s")
+XI, ETA, ZETA, S = sp.symbols("xi eta zeta s")
 _QUAD = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
 _QUAD_MID = [(0, -1), (1, 0), (0, 1), (-1, 0)]
 _TRI = [(0, 0), (1, 0), (0, 1)]
@@ -38,8 +39,21 @@ FAMILY_SPECS = {
     "T3": (_TRI, _P1),
     "T6": (_TRI + _TRI_MID, _P2),
 }
+# Hexahedra, meshio/VTK order: corners (zeta = -1 then +1, counter-clockwise), the midpoints of
+# edges 01 12 23 30 45 56 67 74 04 15 26 37, face centres x-, x+, y-, y+, z-, z+, the centre.
+_HEX = [(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1),
+        (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)]
+_HEX_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
+              (0, 4), (1, 5), (2, 6), (3, 7)]
+_HEX_MID = [tuple(sp.Rational(a + b, 2) for a, b in zip(_HEX[i], _HEX[j], strict=True))
+            for i, j in _HEX_EDGES]
+_HEX_FACE = [(-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1)]
+# name -> (reference nodes, 1D Lagrange degree): tensor-product Lagrange hexahedra
+HEX_SPECS = {"H8": (_HEX, 1), "H27": (_HEX + _HEX_MID + _HEX_FACE + [(0, 0, 0)], 2)}
 LINE_SPECS = {"L2": ([-1, 1], [1, S]), "L3": ([-1, 1, 0], [1, S, S**2])}
 PRESSURE_SPECS = {"P0": [sp.Integer(1)], "P1": _P1}
+# 3D pressure bases in reference coordinates (mapped P1 = [1, xi, eta, zeta])
+PRESSURE_SPECS_3D = {"P0_3D": [sp.Integer(1)], "P1_3D": [sp.Integer(1), XI, ETA, ZETA]}
 GAUSS_N = (1, 2, 3, 4, 5)
 TRI_DEGREES = (1, 2, 4, 5)
 _DIGITS = 40
@@ -53,13 +67,31 @@ def lagrange_basis(nodes, monomials, args):
     return [sp.factor(n) for n in N]
 
 
+def tensor_lagrange_basis(nodes, degree, args):
+    """Hexahedral Lagrange basis N_a = l_i(xi) l_j(eta) l_k(zeta) (Hughes 2000, sec. 3.6),
+    l the 1D Lagrange polynomials of the given degree on equally spaced points of [-1, 1];
+    node a at (xi_i, eta_j, zeta_k). Equal to the Vandermonde construction on the tensor
+    monomials, without inverting a 27 x 27 matrix."""
+    pts = [sp.Integer(-1) + sp.Rational(2 * i, degree) for i in range(degree + 1)]
+
+    def lag(x, at):
+        others = [p for p in pts if p != at]
+        return sp.Mul(*[(x - p) / (at - p) for p in others])
+
+    return [sp.factor(sp.Mul(*[lag(a, sp.sympify(c)) for a, c in zip(args, x, strict=True)]))
+            for x in nodes]
+
+
 def definitions():
     """Stage 1: name -> (args, shape functions) for every element, edge and pressure basis."""
     defs = {n: ((XI, ETA), lagrange_basis(nodes, m, (XI, ETA)))
             for n, (nodes, m) in FAMILY_SPECS.items()}
+    defs |= {n: ((XI, ETA, ZETA), tensor_lagrange_basis(nodes, p, (XI, ETA, ZETA)))
+             for n, (nodes, p) in HEX_SPECS.items()}
     defs |= {n: ((S,), lagrange_basis([[x] for x in nodes], m, (S,)))
              for n, (nodes, m) in LINE_SPECS.items()}
     defs |= {n: ((XI, ETA), [sp.sympify(m) for m in b]) for n, b in PRESSURE_SPECS.items()}
+    defs |= {n: ((XI, ETA, ZETA), list(b)) for n, b in PRESSURE_SPECS_3D.items()}
     return defs
 
 
@@ -103,11 +135,20 @@ def triangle_rules():
 
 
 def gradient_table(section):
-    """(d, i, j, kind) with H_ij = sum_a kind_a u_ad, kind in N, dNdR, dNdZ, N/R (Grad u).
+    """(d, i, j, kind) with H_ij = sum_a kind_a u_ad, kind in N, dNd<coordinate>, N/R (Grad u).
 
     Axisymmetric: embed u = u_r e_r(theta) + u_z e_z in Cartesian (R cos t, R sin t, Z), take the
     Cartesian gradient and rotate it to the (r, z, theta) basis at t = 0; plane strain drops t.
+    3d: u = c_d N e_d in Cartesian (X, Y, Z), H_ij = d u_i / d X_j, all nine components.
     """
+    if section == "3d":
+        X = sp.symbols("X Y Z", positive=True)
+        n, c = sp.Function("N")(*X), sp.symbols("c0 c1 c2")
+        kinds = {sp.diff(n, v): f"dNd{v}" for v in X}
+        H = sp.Matrix([[sp.diff(c[d] * n, v) for v in X] for d in range(3)])
+        return tuple((d, i, j, kinds[sp.diff(H[i, j], c[d])])
+                     for d in range(3) for i in range(3) for j in range(3)
+                     if sp.diff(H[i, j], c[d]) != 0)
     R, Z, t = sp.symbols("R Z t", positive=True)
     n, c = sp.Function("N")(R, Z), sp.symbols("c0 c1")
     kinds = {n: "N", sp.diff(n, R): "dNdR", sp.diff(n, Z): "dNdZ", n / R: "N/R"}
@@ -156,7 +197,9 @@ def emit_kernel(name, args, exprs, deriv=False):
     return "\n".join(out + [f"    return {ret}", "", "", ""])
 
 
-SECTIONS = ("axisymmetric", "plane_strain")
+SECTIONS = ("axisymmetric", "plane_strain", "3d")
+# section -> the reference coordinates that the dNd<name> kinds differentiate by, in axis order
+COORDINATES = {"axisymmetric": ("R", "Z"), "plane_strain": ("R", "Z"), "3d": ("X", "Y", "Z")}
 GRADIENT_FUNCTION = '''def gradient_entries(section):
     """Nonzero entries (d, i, j, kind) of the displacement gradient H for the section."""
     if section not in GRADIENT_ENTRIES:
@@ -166,7 +209,8 @@ GRADIENT_FUNCTION = '''def gradient_entries(section):
 HEADER = '''"""Element kernels and quadrature data -- GENERATED, DO NOT EDIT.
 
 Generator: python -m powdercompact.elements.derive (powdercompact/elements/derive.py)
-Inputs: families {families}; edges {lines}; pressure bases {pressure};
+Inputs: families {families}; hexahedra {hexes}; edges {lines};
+        pressure bases {pressure}; 3D pressure bases {pressure3d};
         Gauss-Legendre n = {gauss}; triangle rules of degree {tri};
         displacement-gradient entries for sections {sections}
 sympy version: {version}
@@ -184,21 +228,24 @@ def _stack(shape, entries):
 '''
 
 
+@functools.cache
 def generate_source() -> str:
-    """The full text of generated.py; deterministic (fixed order, no timestamps)."""
-    text = HEADER.format(families=", ".join(FAMILY_SPECS), lines=", ".join(LINE_SPECS),
-                         pressure=", ".join(PRESSURE_SPECS), gauss=list(GAUSS_N),
+    """The full text of generated.py; deterministic (fixed order, no timestamps), so it is
+    derived once per process."""
+    text = HEADER.format(families=", ".join(FAMILY_SPECS), hexes=", ".join(HEX_SPECS),
+                         lines=", ".join(LINE_SPECS), pressure=", ".join(PRESSURE_SPECS),
+                         pressure3d=", ".join(PRESSURE_SPECS_3D), gauss=list(GAUSS_N),
                          tri=list(TRI_DEGREES), sections=", ".join(SECTIONS),
                          version=sp.__version__)
     text += "# meshio/VTK node order\nREF_NODES = {\n" + "".join(
         f'    "{n}": {_tuple(_tuple(map(_float, x)) for x in nd)},\n'
-        for n, (nd, _) in FAMILY_SPECS.items())
+        for n, (nd, _) in (FAMILY_SPECS | HEX_SPECS).items())
     text += "}\n# edge node order: end, end, middle\nLINE_NODES = {\n" + "".join(
         f'    "{n}": {_tuple(map(_float, nd))},\n' for n, (nd, _) in LINE_SPECS.items())
     text += "}\n\n\n"
     for name, (args, exprs) in definitions().items():
         text += emit_kernel(name, args, exprs)
-        if name not in PRESSURE_SPECS:
+        if name not in PRESSURE_SPECS and name not in PRESSURE_SPECS_3D:
             text += emit_kernel(name, args, exprs, deriv=True)
     text += "# n -> (points, weights) on [-1, 1]\nGAUSS_LEGENDRE = {\n"
     for n in GAUSS_N:
@@ -213,6 +260,9 @@ def generate_source() -> str:
         text += f"        {_tuple(_float(w) for _, w in rule)},\n    ),\n"
     text += "}\n# section -> (d, i, j, kind): H_ij = sum_a kind_a u_ad\nGRADIENT_ENTRIES = {\n"
     text += "".join(f'    "{sec}": {gradient_table(sec)},\n' for sec in SECTIONS)
+    text += "}\n# section -> reference coordinates named by the dNd<name> kinds, in axis order\n"
+    text += "GRADIENT_COORDINATES = {\n" + "".join(
+        f'    "{sec}": {_tuple(repr(c) for c in COORDINATES[sec])},\n' for sec in SECTIONS)
     return text + "}\n\n\n" + GRADIENT_FUNCTION
 
 

@@ -1,8 +1,11 @@
-"""Element families Q4, Q8, Q9, T3, T6 and their edges: metadata plus the generated kernels.
+"""Element families Q4, Q8, Q9, T3, T6 and their edges, and the hexahedra H8, H27 and their
+faces: metadata plus the generated kernels.
 
 Each family binds the sympy-derived shape functions of ``generated.py`` (see ``derive.py``) to its
 meshio/VTK node order, counter-clockwise edges ordered (start, end[, mid]), complete polynomial
-degree p and default full-integration rule. Reference cells: [-1, 1]^2 and (0,0), (1,0), (0,1).
+degree p and default full-integration rule. Reference cells: [-1, 1]^2 and (0,0), (1,0), (0,1);
+[-1, 1]^3 for the hexahedra, whose faces are quadrilaterals Q4 (H8) or Q9 (H27) ordered
+counter-clockwise seen from outside, so that dX/dxi x dX/deta is the outward normal.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from powdercompact.elements import generated
-from powdercompact.elements.quadrature import line_rule, quad_rule, tri_rule
+from powdercompact.elements.quadrature import hex_rule, line_rule, quad_rule, tri_rule
 
 
 def _frozen(rows) -> np.ndarray:
@@ -56,6 +59,10 @@ class ElementFamily:
     edge: LineFamily
     default_quadrature: int  # n_1d for quads, exact degree for triangles
 
+    @property
+    def dim(self) -> int:
+        return 2
+
     def shape(self, points) -> np.ndarray:
         """N_a at reference points (..., 2): (..., n_nodes)."""
         points = np.asarray(points, dtype=float)
@@ -92,17 +99,72 @@ FAMILIES: dict[str, ElementFamily] = {
     "T3": _family("T3", 1, "tri", "triangle", tuple(e[:2] for e in _TRI_EDGES), _L2, 2),
     "T6": _family("T6", 2, "tri", "triangle6", _TRI_EDGES, _L3, 4),
 }
-_BY_MESHIO = {f.meshio_type: f for f in FAMILIES.values()}
 
 
-def get_family(name: str) -> ElementFamily:
+@dataclass(frozen=True, eq=False)
+class SolidFamily:
+    """A hexahedral Lagrange family on [-1, 1]^3 with its generated kernels and its faces."""
+
+    name: str
+    n_nodes: int
+    degree: int
+    ref_nodes: np.ndarray  # (n_nodes, 3), meshio/VTK order
+    meshio_type: str
+    faces: tuple[tuple[int, ...], ...]  # local nodes of each face, in the face family's order
+    face: ElementFamily
+    default_quadrature: int  # n_1d of the tensor Gauss rule
+    shape_kind: str = "hex"
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def shape(self, points) -> np.ndarray:
+        """N_a at reference points (..., 3): (..., n_nodes)."""
+        points = np.asarray(points, dtype=float)
+        return getattr(generated, f"shape_{self.name.lower()}")(*np.moveaxis(points, -1, 0))
+
+    def dshape(self, points) -> np.ndarray:
+        """dN_a/d(xi, eta, zeta) at reference points (..., 3): (..., n_nodes, 3)."""
+        points = np.asarray(points, dtype=float)
+        return getattr(generated, f"dshape_{self.name.lower()}")(*np.moveaxis(points, -1, 0))
+
+    def quadrature(self, n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Tensor Gauss rule with n points a direction (default: full integration)."""
+        return hex_rule(self.default_quadrature if n is None else n)
+
+
+# Faces x-, x+, y-, y+, z-, z+ of the VTK hexahedron: corners counter-clockwise from outside,
+# then (H27) the midpoints of the face's edges in the same turn and the face centre.
+_HEX_FACES = ((0, 4, 7, 3, 16, 15, 19, 11, 20), (1, 2, 6, 5, 9, 18, 13, 17, 21),
+              (0, 1, 5, 4, 8, 17, 12, 16, 22), (3, 7, 6, 2, 19, 14, 18, 10, 23),
+              (0, 3, 2, 1, 11, 10, 9, 8, 24), (4, 5, 6, 7, 12, 13, 14, 15, 25))
+
+
+def _solid(name, degree, meshio_type, face, rule) -> SolidFamily:
+    nodes = _frozen(generated.REF_NODES[name])
+    faces = tuple(f[: face.n_nodes] for f in _HEX_FACES)
+    return SolidFamily(name, len(nodes), degree, nodes, meshio_type, faces, face, rule)
+
+
+# Full integration: 2^3 points for H8, 3^3 for H27 (exact for the stiffness of a
+# parallelepiped cell).
+SOLID_FAMILIES: dict[str, SolidFamily] = {
+    "H8": _solid("H8", 1, "hexahedron", FAMILIES["Q4"], 2),
+    "H27": _solid("H27", 2, "hexahedron27", FAMILIES["Q9"], 3),
+}
+_ALL = FAMILIES | SOLID_FAMILIES
+_BY_MESHIO = {f.meshio_type: f for f in _ALL.values()}
+
+
+def get_family(name: str) -> ElementFamily | SolidFamily:
     """The registered family called ``name``; ValueError naming the allowed ones otherwise."""
-    if name not in FAMILIES:
-        raise ValueError(f"unknown element family {name!r}; allowed: {', '.join(FAMILIES)}")
-    return FAMILIES[name]
+    if name not in _ALL:
+        raise ValueError(f"unknown element family {name!r}; allowed: {', '.join(_ALL)}")
+    return _ALL[name]
 
 
-def family_for_meshio_type(cell_type: str) -> ElementFamily:
+def family_for_meshio_type(cell_type: str) -> ElementFamily | SolidFamily:
     """The family whose meshio cell type is ``cell_type`` (e.g. "quad9" -> Q9)."""
     if cell_type not in _BY_MESHIO:
         raise ValueError(f"no element family for meshio cell type {cell_type!r}; "

@@ -4,7 +4,8 @@ Gauss-Legendre points and weights are derived with sympy in ``derive.py`` (roots
 polynomial P_n, Abramowitz & Stegun 25.4.29) and emitted into ``generated.py``; the tests check
 them against ``numpy.polynomial.legendre.leggauss`` and exact integrals. An n-point rule is exact
 for polynomials of degree 2n - 1. Square rules are tensor products (exact for xi^i eta^j with
-i, j <= 2n - 1). Triangle rules are symmetric with positive weights and interior points (Strang
+i, j <= 2n - 1), and so are hexahedron rules (xi^i eta^j zeta^k, i, j, k <= 2n - 1). Triangle
+rules are symmetric with positive weights and interior points (Strang
 & Fix 1973, Table 4.1; Dunavant 1985, IJNME 21:1129): degree 1 (1 point), 2 (3), 4 (6), 5 (7).
 """
 
@@ -31,6 +32,14 @@ def quad_rule(n_1d: int) -> tuple[np.ndarray, np.ndarray]:
     x, w = line_rule(n_1d)
     xi, eta = np.meshgrid(x, x, indexing="xy")  # (n, n): rows eta, columns xi
     return np.column_stack([xi.ravel(), eta.ravel()]), np.outer(w, w).ravel()
+
+
+def hex_rule(n_1d: int) -> tuple[np.ndarray, np.ndarray]:
+    """n_1d^3 Gauss rule on [-1, 1]^3: points (n_1d^3, 3), xi fastest then eta; weights."""
+    x, w = line_rule(n_1d)
+    zeta, eta, xi = np.meshgrid(x, x, x, indexing="ij")
+    points = np.column_stack([xi.ravel(), eta.ravel(), zeta.ravel()])
+    return points, np.einsum("i,j,k->ijk", w, w, w).ravel()
 
 
 def tri_exact_degree(degree: int) -> int:
