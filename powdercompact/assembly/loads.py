@@ -1,4 +1,4 @@
-"""Dead surface tractions on named edges (reference configuration)."""
+"""Dead surface tractions on named edges (2D) and hexahedron faces (3D), reference configuration."""
 
 from __future__ import annotations
 
@@ -32,5 +32,36 @@ def radial_pressure(p, centre=(0.0, 0.0)):
     def traction(X):
         d = X - c
         return p * d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+    return traction
+
+
+def face_load(nodes, faces, face_family, traction, n_dofs=None):
+    """Consistent nodal forces f_a = int N_a t(X, n) dA over hexahedron faces (reference
+    configuration, dead load).
+
+    faces (n_faces, 4 or 9) in the face family's (Q4, Q9) order, counter-clockwise from
+    outside; traction(X (..., 3), n (..., 3) the outward unit normal) -> (..., 3).
+    dA = |dX/dxi x dX/deta| dxi deta on the isoparametric face.
+    """
+    points, w = face_family.quadrature()
+    N = face_family.shape(points)  # (g, a)
+    dN = face_family.dshape(points)  # (g, a, 2)
+    Xe = nodes[faces]  # (n, a, 3)
+    X = np.einsum("ga,nai->ngi", N, Xe)
+    t = np.einsum("gaj,nai->ngij", dN, Xe)  # (n, g, 3, 2) tangents dX/dxi, dX/deta
+    normal = np.cross(t[..., 0], t[..., 1])
+    area = np.linalg.norm(normal, axis=-1)  # (n, g)
+    fe = np.einsum("ga,ngi,ng->nai", N, traction(X, normal / area[..., None]), w * area)
+    n_dofs = 3 * len(nodes) if n_dofs is None else n_dofs
+    dofs = (faces[..., None] * 3 + np.arange(3)).ravel()
+    return np.bincount(dofs, weights=fe.ravel(), minlength=n_dofs)
+
+
+def normal_pressure(p):
+    """Traction -p n of a pressure p acting on a face with outward normal n (pushing inwards)."""
+
+    def traction(X, n):
+        return -p * n
 
     return traction

@@ -1,4 +1,8 @@
-"""Mesh files through meshio: write any Mesh, read a single-family 2D mesh back as a Mesh.
+"""Mesh files through meshio: write any Mesh or SolidMesh, read a single-family mesh back.
+
+A file whose cells are hexahedra (H8, H27) reads back as a SolidMeshFile with 3D points and face
+sets rebuilt from the node sets (boundary faces with all nodes in a set, outward); lower-
+dimensional cells beside them (gmsh boundary entities) are ignored.
 
 What round-trips: nodes, cells and element family (from the meshio cell type), and node sets,
 written as integer point_data masks "set:NAME" (kept by .vtu, .vtk and gmsh .msh; all
@@ -19,17 +23,21 @@ import numpy as np
 
 from powdercompact.io.atomic import atomic_path
 from powdercompact.mesh.base import CELL_TYPES, LOCAL_EDGES, Mesh, MeshError
+from powdercompact.mesh.solid import SOLID_CELL_TYPES, SolidMesh, SolidMeshFile
 
 FAMILIES = {v: k for k, v in CELL_TYPES.items()}  # meshio cell type -> family
+SOLID_TYPES = {v: k for k, v in SOLID_CELL_TYPES.items()}  # meshio cell type -> hexahedron
 _LOWER_DIMENSIONAL = {"vertex", "line", "line3"}  # ignored on reading (gmsh boundary entities)
 SET_PREFIX = "set:"
 _POINT_SET_FORMATS = {"abaqus"}  # formats meshio writes point_sets to natively
 
 
-def to_meshio(mesh: Mesh, point_sets: bool = False) -> meshio.Mesh:
-    """The mesh as meshio.Mesh: points padded with z = 0, one cell block, node sets as
+def to_meshio(mesh: Mesh | SolidMesh, point_sets: bool = False) -> meshio.Mesh:
+    """The mesh as meshio.Mesh: points (2D ones padded with z = 0), one cell block, node sets as
     point_data masks "set:NAME", or as meshio point_sets if ``point_sets``."""
-    points = np.column_stack([mesh.nodes, np.zeros(mesh.n_nodes)])
+    points = mesh.nodes
+    if points.shape[1] == 2:
+        points = np.column_stack([mesh.nodes, np.zeros(mesh.n_nodes)])
     if point_sets:
         return meshio.Mesh(points, [(mesh.cell_type, mesh.cells)], point_sets=mesh.node_sets)
     masks = {}
@@ -39,7 +47,8 @@ def to_meshio(mesh: Mesh, point_sets: bool = False) -> meshio.Mesh:
     return meshio.Mesh(points, [(mesh.cell_type, mesh.cells)], point_data=masks)
 
 
-def write_mesh(mesh: Mesh, path: str | os.PathLike, file_format: str | None = None) -> None:
+def write_mesh(mesh: Mesh | SolidMesh, path: str | os.PathLike,
+               file_format: str | None = None) -> None:
     """Write atomically; the format follows the extension (.msh: gmsh) unless given."""
     if file_format is None:
         ext = os.path.splitext(str(path))[1]
@@ -68,13 +77,15 @@ class MeshFile(Mesh):
         return nodes, cells, node_sets, edge_sets
 
 
-def read_mesh(path: str | os.PathLike, element: str | None = None) -> MeshFile:
-    """Read a 2D mesh of one cell type; ``element`` (optional) must match the file's family.
+def read_mesh(path: str | os.PathLike, element: str | None = None) -> MeshFile | SolidMeshFile:
+    """Read a mesh of one cell type; ``element`` (optional) must match the file's family.
 
     Whatever meshio cannot read (an empty or truncated file, an unknown format: it raises its
     own errors or even SystemExit, and prints to stderr) becomes one MeshError.
     """
     m = _meshio_read(path)
+    if any(b.type in SOLID_TYPES for b in m.cells):
+        return _read_solid(m, path, element)
     blocks = [b for b in m.cells if b.type not in _LOWER_DIMENSIONAL]
     types = sorted({b.type for b in blocks})
     if len(types) != 1 or types[0] not in FAMILIES:
@@ -85,6 +96,19 @@ def read_mesh(path: str | os.PathLike, element: str | None = None) -> MeshFile:
         raise MeshError(f"{path}: holds {types[0]} cells ({family}), not {element}")
     return MeshFile(_planar(m.points, path), np.concatenate([b.data for b in blocks]), family,
                     _node_sets(m), source=str(path))
+
+
+def _read_solid(m: meshio.Mesh, path, element) -> SolidMeshFile:
+    """The hexahedra of a meshio mesh (one type) as a SolidMeshFile; other cells are ignored."""
+    types = sorted({b.type for b in m.cells if b.type in SOLID_TYPES})
+    if len(types) != 1:
+        raise MeshError(f"{path}: found hexahedra of types {types}; a SolidMesh holds one of "
+                        f"{sorted(SOLID_TYPES)}")
+    family = SOLID_TYPES[types[0]]
+    if element is not None and element != family:
+        raise MeshError(f"{path}: holds {types[0]} cells ({family}), not {element}")
+    cells = np.concatenate([b.data for b in m.cells if b.type == types[0]])
+    return SolidMeshFile(m.points, cells, family, _node_sets(m), source=str(path))
 
 
 def _meshio_read(path) -> meshio.Mesh:

@@ -46,7 +46,7 @@ def transfinite(bottom, top, left, right, ub, ut, vl, vr) -> np.ndarray:
     return X
 
 
-def _merge(parts, tol):
+def merge_patches(parts, tol):
     """Join patches (nodes, cells, ids) into one mesh, fusing nodes closer than ``tol``."""
     offsets = np.cumsum([0] + [len(p[0]) for p in parts])
     nodes = np.concatenate([p[0] for p in parts])
@@ -113,7 +113,7 @@ class QuarterDisk(Mesh):
 
     def _build(self):
         parts = [grid_mesh(X, self.element) for X in self._patches()]
-        nodes, cells, (core, below, above) = _merge(parts, 1e-9 * self.R0)
+        nodes, cells, (core, below, above) = merge_patches(parts, 1e-9 * self.R0)
         seqs = {
             "symmetry": np.concatenate([core[:, 0], below[1:, 0]]),
             "surface": np.concatenate([below[-1, :], above[-2::-1, -1]]),
