@@ -243,9 +243,10 @@ def test_rigid_motions_give_no_internal_force(element, pressure):
     assert force(np.broadcast_to([0.3, -0.1, 0.2], X.shape)) <= 1e-12 * ref
     axis = np.array([1.0, 2.0, 2.0]) / 3.0
     th = np.radians(40.0)
-    W = np.cross(np.eye(3), axis)  # W v = axis x v ... as rows; build Rodrigues' rotation
-    Q = np.cos(th) * np.eye(3) + np.sin(th) * W.T + (1 - np.cos(th)) * np.outer(axis, axis)
-    assert np.allclose(Q @ Q.T, np.eye(3)) and np.linalg.det(Q) == pytest.approx(1.0)
+    W = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])  # W v = axis x v
+    Q = np.cos(th) * np.eye(3) + np.sin(th) * W + (1 - np.cos(th)) * np.outer(axis, axis)
+    assert np.allclose(Q @ Q.T, np.eye(3)) and np.allclose(Q @ axis, axis)
     assert force(X @ (Q - np.eye(3)).T) <= 1e-12 * ref
 
 
@@ -292,7 +293,7 @@ def test_plastic_cube_upsetting_wall_force(element, pressure):
     free) in 10 increments to H = 0.7 (-ln(H/H0) = 0.357), the faces x = 1, y = 1 free. At every
     increment: the wall force equals sigma_y A / J_e to 1e-8 (A the current area of the top face
     (1 + u_x)(1 + u_y), J_e = exp(-sigma_y / (3K)): Kirchhoff yield), i.e. sigma_y A to the
-    elastic volume change sigma_y / (3K) = 4.7e-4; every point plastic; the lateral faces stay
+    elastic volume change sigma_y / (3K) = 4.0e-4; every point plastic; the lateral faces stay
     plane (u_x equal on x = 1 to 1e-10)."""
     material = J2(E_CUBE, 0.3, SY)
     mesh = Box((1.0, 1.0, 1.0), (2, 2, 2), element, distortion=0.3, seed=8)
