@@ -4,7 +4,7 @@ Nodes are (n_nodes, 3) in (x, y, z); cells (n_cells, 8 or 27) in meshio/VTK orde
 Face sets map names to boundary faces (n_faces, 4 or 9), each ordered as the face family (Q4 or
 Q9) counter-clockwise seen from outside, so dX/dxi x dX/deta is the outward normal. The quality
 check is the one that matters for isoparametric cells: det J > 0 at every quadrature point of
-the family's full rule (and at the nodes' parent positions of the corners, for H8).
+the family's full rule.
 """
 
 from __future__ import annotations
@@ -94,8 +94,8 @@ class SolidMesh(ABC):
         return jacobian_determinants(self.nodes, self.cells, self.element, points)
 
     def volume(self) -> float:
-        """The meshed volume, by the family's full Gauss rule (exact for the isoparametric map
-        of straight-sided H8 cells of parallelepiped shape, converging as h^(2p+2) otherwise)."""
+        """The volume of the meshed (isoparametric) body by the family's full Gauss rule, which
+        integrates det J exactly: its degree in each reference coordinate is 2 (H8) or 5 (H27)."""
         w = get_family(self.element).quadrature()[1]
         return float(np.sum(self.jacobians() * w))
 
