@@ -64,6 +64,7 @@ def test_dshape_matches_central_differences(name):
 def test_generated_kernels_equal_sympy(name):
     """The cse-printed numpy kernels equal the stage-1 sympy expressions at rational points."""
     args, exprs = symbolic()[name]
+    derivs = [[sp.diff(e, a) for a in args] for e in exprs]
     rng = np.random.default_rng(5)
     for _ in range(3):
         vals = [sp.Rational(Fraction(float(v)).limit_denominator(97)) for v in
@@ -71,11 +72,12 @@ def test_generated_kernels_equal_sympy(name):
         at = dict(zip(args, vals, strict=True))
         f = [float(v) for v in vals]
         gen = getattr(generated, f"shape_{name.lower()}")(*f)
-        np.testing.assert_allclose(gen, [float(e.subs(at)) for e in exprs], rtol=0, atol=1e-13)
+        np.testing.assert_allclose(gen, [float(e.xreplace(at)) for e in exprs], rtol=0,
+                                   atol=1e-13)
         if name.startswith("P"):
             continue
         dgen = getattr(generated, f"dshape_{name.lower()}")(*f)
-        dsym = [[float(sp.diff(e, a).subs(at)) for a in args] for e in exprs]
+        dsym = [[float(d.xreplace(at)) for d in row] for row in derivs]
         np.testing.assert_allclose(dgen, dsym, rtol=0, atol=1e-13)
 
 
