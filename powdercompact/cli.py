@@ -123,6 +123,38 @@ def build_parser() -> argparse.ArgumentParser:
                        help="run the runs on this Dask scheduler")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar, warnings only")
 
+    conv = sub.add_parser(
+        "convergence", help="run a scene over a ladder of discretisations: observed orders, "
+        "extrapolated values, each run's error and cost, the Pareto front",
+        description="Run SCENE at every mesh level of each element pair and with one knob "
+        "(grading, step cap, Newton tolerance) varied at a time; finished runs in DIR are "
+        "reused. Writes DIR/runs/<name>/, DIR/convergence.csv, DIR/estimates.csv, "
+        "DIR/convergence.md, DIR/pareto.png and DIR/convergence.json (docs/accuracy.md).")
+    conv.add_argument("scene", type=Path, metavar="SCENE.toml")
+    conv.add_argument("--out", type=Path, required=True, metavar="DIR")
+    conv.add_argument("--pairs", metavar="EL/PR,...", default="Q4/P0,Q9/P1,Q4/none",
+                      help="element pairs (default Q4/P0,Q9/P1,Q4/none)")
+    conv.add_argument("--levels", dest="levels", action="append", default=[],
+                      metavar="EL/PR=L1,L2,...", help="mesh levels of a pair (repeatable; "
+                      "default Q4/P0=1,2,3,4 Q9/P1=0,1,2,3 Q4/none=1,2,3)")
+    conv.add_argument("--gradings", metavar="G1,G2,...", default="2,4,8",
+                      help="surface gradings at the scene's own mesh ('' for none)")
+    conv.add_argument("--caps", metavar="C1,C2,...", default="0.02,0.01,0.005",
+                      help="step caps max_increment at the scene's own mesh ('' for none)")
+    conv.add_argument("--tolerances", metavar="T1,T2,...", default="1e-6,1e-8",
+                      help="Newton tolerances at the scene's own mesh ('' for none)")
+    conv.add_argument("--at", dest="at", action="append", default=[], metavar="Q=V1,V2,...",
+                      help="read the quantities where Ez or density reaches these values "
+                      "(repeatable; default: four points along the last stage)")
+    conv.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                      help="set a dotted scene key first, e.g. load.stage.1.to_Ez=-0.3")
+    conv.add_argument("--fresh", action="store_true", help="rerun runs already in DIR")
+    conv.add_argument("--jobs", type=int, metavar="N",
+                      help="local processes (default: one per core)")
+    conv.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
+                      help="run the runs on this Dask scheduler")
+    conv.add_argument("--quiet", action="store_true", help="no progress bar, warnings only")
+
     paper = sub.add_parser("paper", help="reproduce the paper's figures and numbers")
     paper.add_argument("--out", type=_out_dir, required=True, metavar="DIR")
     paper.add_argument("--quick", action="store_true", help="coarse meshes, few probes")
@@ -306,6 +338,69 @@ def _pairs(texts: list[str], option: str) -> dict[str, list]:
     return dict(pairs)
 
 
+def _numbers(text: str, option: str) -> tuple:
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise UsageError(f"{option}: expected numbers separated by commas (got {text!r})"
+                         ) from None
+
+
+def _ladder(args: argparse.Namespace):
+    from powdercompact.studies.convergence import LEVELS, Ladder
+
+    pairs = tuple(tuple(p.strip().split("/")) for p in args.pairs.split(",") if p.strip())
+    if not pairs or any(len(p) != 2 or not all(p) for p in pairs):
+        raise UsageError(f"--pairs: expected ELEMENT/PRESSURE,... e.g. Q4/P0,Q9/P1 "
+                         f"(got {args.pairs!r})")
+    levels = {k: v for k, v in LEVELS.items() if tuple(k.split("/")) in pairs}
+    for key, values in _pairs(args.levels, "--levels").items():
+        if tuple(key.split("/")) not in pairs:
+            raise UsageError(f"--levels {key}: not one of --pairs {args.pairs}")
+        values = values if isinstance(values, list) else [values]
+        if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+            raise UsageError(f"--levels {key}: levels are integers (got {values})")
+        levels[key] = tuple(values)
+    return Ladder(pairs, levels, _numbers(args.gradings, "--gradings"),
+                  _numbers(args.caps, "--caps"), _numbers(args.tolerances, "--tolerances"))
+
+
+def cmd_convergence(args: argparse.Namespace) -> int:
+    if not args.scene.is_file():
+        raise UsageError(f"no such scene file: {args.scene}")
+    if args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"--out {args.out} exists and is not a directory")
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+    from powdercompact.studies.convergence import convergence
+
+    if not args.quiet:
+        logging.getLogger("powdercompact").setLevel(logging.WARNING)
+        logging.getLogger("powdercompact.studies").setLevel(logging.INFO)
+    at = _pairs(args.at, "--at")
+    bad = sorted(set(at) - {"Ez", "density"})
+    if bad:
+        raise UsageError(f"--at {', '.join(bad)}: the quantities are read at Ez or density")
+    overrides = {k: (v[0] if isinstance(v, list) and len(v) == 1 else v)
+                 for k, v in _pairs(args.sets, "--set").items()}
+    result = convergence(args.scene, args.out, ladder=_ladder(args), points=at or None,
+                         overrides=overrides, scheduler=args.scheduler,
+                         reuse=not args.fresh, progress=not args.quiet and sys.stderr.isatty(),
+                         max_workers=args.jobs)
+    failed = [r["run"] for r in result.rows if r["status"] != "completed"]
+    print(f"{len(result.rows)} runs: {len(result.rows) - len(failed)} completed, "
+          f"{len(failed)} failed")
+    for r in sorted(result.front(), key=lambda r: r["wall_time_s"]):
+        print(f"  front: {r['run']}: error {r['error']:.3g}, {r['wall_time_s']:.1f} s"
+              + (" (default)" if r["default"] else ""))
+    for path in result.files:
+        print(path)
+    if failed:
+        raise PowderCompactError(f"{len(failed)} of {len(result.rows)} runs failed: "
+                                 f"{', '.join(failed)} (see their run.json)")
+    return 0
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     """The paper's study into --out (locked); its finished runs are reused unless --fresh."""
     _not_a_file(args.out)
@@ -319,7 +414,8 @@ def cmd_paper(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"run": cmd_run, "check": cmd_check, "models": cmd_models, "render": cmd_render,
-            "fig5": cmd_fig5, "sweep": cmd_sweep, "paper": cmd_paper}
+            "fig5": cmd_fig5, "sweep": cmd_sweep, "convergence": cmd_convergence,
+            "paper": cmd_paper}
 
 
 def summary(scene: Scene) -> list[str]:

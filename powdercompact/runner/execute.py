@@ -25,6 +25,7 @@ from powdercompact.runner.build import build_model, build_stage, solver_options
 from powdercompact.runner.history import History
 from powdercompact.runner.preflight import prepare
 from powdercompact.runner.report import (
+    reset_peak_memory,
     run_info,
     stage_label,
     stage_span,
@@ -134,6 +135,7 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
     from powdercompact.driver import Driver
 
     t0 = time.perf_counter()
+    reset_peak_memory()
     scene_dict = scene.to_dict()
     digest = model_digest(model, scene_dict)
     columns = history_columns(scene.walls(), scene.geometry.section)

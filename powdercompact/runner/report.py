@@ -49,11 +49,43 @@ def counter_info(driver) -> dict:
     return {"counters": {**driver.counts.as_dict(), "uncommitted": driver.pending.as_dict()}}
 
 
+def reset_peak_memory() -> None:
+    """Start counting the process's peak resident memory afresh (Linux: writing 5 to
+    /proc/self/clear_refs resets VmHWM), so a worker that runs several scenes reports each
+    run's own peak; elsewhere the process's lifetime peak is what is reported."""
+    try:
+        with open("/proc/self/clear_refs", "w") as fh:
+            fh.write("5")
+    except OSError:
+        pass
+
+
+def peak_memory_mib() -> float | None:
+    """Peak resident memory of this process since :func:`reset_peak_memory`, MiB (VmHWM;
+    ru_maxrss where /proc is not there); None when neither is available."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    try:
+        import resource
+        import sys
+
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        return rss / 2**20 if sys.platform == "darwin" else rss / 1024.0
+    except (ImportError, OSError):
+        return None
+
+
 def run_info(status, t0, driver, increments, extra) -> dict:
     return {"status": status, "wall_time_s": time.perf_counter() - t0,
             "increments": int(increments),
             "iterations": int(driver.total_iterations) if driver else 0,
-            "cutbacks": int(driver.cutbacks) if driver else 0, **counter_info(driver), **extra}
+            "cutbacks": int(driver.cutbacks) if driver else 0, **counter_info(driver),
+            "peak_memory_mib": peak_memory_mib(), **extra}
 
 
 def write_info(out, scene_dict, status, t0, driver, extra, increments=0):
@@ -63,7 +95,8 @@ def write_info(out, scene_dict, status, t0, driver, extra, increments=0):
                    wall_time_s=time.perf_counter() - t0, increments=increments,
                    iterations=driver.total_iterations if driver else 0,
                    cutbacks=driver.cutbacks if driver else 0,
-                   versions=_extra_versions(), extra={**counter_info(driver), **extra})
+                   versions=_extra_versions(),
+                   extra={**counter_info(driver), "peak_memory_mib": peak_memory_mib(), **extra})
 
 
 def _extra_versions() -> dict[str, str]:

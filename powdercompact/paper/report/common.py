@@ -6,7 +6,10 @@ import math
 
 import numpy as np
 
-EARLY = 0.01  # -Ez past the initial fall of pz from the elastic contact (sec. 4.1.2)
+from powdercompact.studies.minimum import EARLY, _median5, pz_minimum
+
+__all__ = ["EARLY", "_at", "_median5", "_no_data", "_row", "pz_minimum"]
+
 
 
 def _row(quantity, section, paper, ours="-", difference="-", bound="-", within=None,
@@ -32,26 +35,3 @@ def _at(x, y, x0) -> float:
         return math.nan
     order = np.argsort(x, kind="stable")
     return float(np.interp(x0, x[order], y[order]))
-
-
-def _median5(y: np.ndarray) -> np.ndarray:
-    """Running median of 5 (3 at the ends): the contact grows node by node, and pz_bar has a
-    saw-tooth of that period on a coarse mesh whose teeth are not the curve's minimum."""
-    if len(y) < 5:
-        return y
-    pad = np.r_[y[0], y[0], y, y[-1], y[-1]]
-    return np.median(np.lib.stride_tricks.sliding_window_view(pad, 5), axis=1)
-
-
-def pz_minimum(c, after: float = EARLY, rise: float = 0.005):
-    """(min pz_bar/sigma_y, -Ez there, turned?) over -Ez >= ``after``, on the running median
-    of 5 increments. ``turned`` is True when the curve rises after the minimum by more than
-    ``rise`` (relative) by the end of the run: a minimum, not a curve still falling."""
-    x, pz = -c["Ez"], c["pz_sy"]
-    idx = np.nonzero((x >= after) & np.isfinite(pz))[0]
-    if not len(idx):
-        return None
-    smooth = _median5(pz[idx])
-    i = int(np.argmin(smooth))
-    turned = bool(np.max(smooth[i:]) > smooth[i] * (1 + rise))
-    return float(smooth[i]), float(x[idx[i]]), turned

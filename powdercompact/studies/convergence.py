@@ -1,0 +1,449 @@
+"""Convergence study: one scene over a ladder of discretisations, what its numbers converge to,
+and what each discretisation's error costs in time (``powdercompact convergence``).
+
+The ladder (:class:`Ladder`) has two parts, every run through
+:func:`~powdercompact.studies.runs.run_many` (reused when already finished in ``out``):
+
+- the mesh ladder: every element pair (Q4/P0, Q9/P1, the displacement-only Q4 that locks) at
+  every mesh level of its list, the scene's grading, step cap and tolerance;
+- the knob ladders, one knob at a time from the scene's own discretisation: the surface grading,
+  the step cap ``max_increment`` and the Newton ``tolerance``.
+
+The quantities users read (:func:`quantities`): pz, Sz, a at stated strains Ez; Sm, pz, Sz at
+stated densities; the minimum of pz and the -Ez where it falls (paper, sec. 4.3.1). Each pair's
+three finest levels give a Richardson estimate per quantity (:mod:`.richardson`: observed order,
+extrapolated value, grid convergence index); the reference of a quantity is the estimate of
+smallest uncertainty over the pairs. Every run's error is its relative distance to the
+reference, the largest over the quantities (``error``), and its cost the run.json record: wall
+time, peak memory, increments, attempts, factorisations, evaluations.
+
+Files in ``out``: ``convergence.csv`` (one row per run), ``estimates.csv`` (one row per pair and
+quantity), ``convergence.md`` (both as Markdown), ``pareto.png`` (error against wall time,
+log-log, one marker per pair, the Pareto front joined, the default discretisation ringed) and
+``convergence.json`` (the ladder, the references and every run's error and cost: what
+:mod:`powdercompact.studies.calibration` reads).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import tomllib
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from powdercompact.scene import Scene, SceneError
+from powdercompact.studies.minimum import pz_minimum
+from powdercompact.studies.richardson import Estimate, richardson
+from powdercompact.studies.sweeps import SweepError, markdown_table, set_key, value_at, write_table
+
+PAIRS = (("Q4", "P0"), ("Q9", "P1"), ("Q4", "none"))
+LEVELS = {"Q4/P0": (1, 2, 3, 4), "Q9/P1": (0, 1, 2, 3), "Q4/none": (1, 2, 3)}
+CAPS = (0.02, 0.01, 0.005)
+TOLERANCES = (1e-6, 1e-8)
+GRADINGS = (2.0, 4.0, 8.0)
+# formal order of the quantities read (pressures and forces: stresses converge as h^p, p the
+# displacement degree; docs/accuracy.md)
+FORMAL_ORDER = {"Q4": 1.0, "Q8": 2.0, "Q9": 2.0, "T3": 1.0, "T6": 2.0}
+# the package's default discretisation (docs/scene.md defaults)
+DEFAULT = {"element": "Q4", "pressure": "P0", "level": 3, "grading": 4.0,
+           "max_increment": 0.01, "tolerance": 1e-8}
+FILES = {"runs": "convergence.csv", "estimates": "estimates.csv", "markdown": "convergence.md",
+         "plot": "pareto.png", "json": "convergence.json"}
+
+
+# -- the discretisations -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Discretisation:
+    """The knobs of one run: element pair, mesh level, grading, step cap, Newton tolerance."""
+
+    element: str
+    pressure: str
+    level: int
+    grading: float
+    max_increment: float
+    tolerance: float
+
+    @property
+    def pair(self) -> str:
+        return f"{self.element}/{self.pressure}"
+
+    @property
+    def name(self) -> str:
+        return (f"{self.element}-{self.pressure}_L{self.level}_g{self.grading:g}"
+                f"_cap{self.max_increment:g}_tol{self.tolerance:g}")
+
+    def apply(self, scene: dict) -> dict:
+        """``scene`` (a dict) with these knobs set."""
+        data = copy.deepcopy(scene)
+        data.pop("accuracy", None)
+        for key, value in (("mesh.element", self.element), ("mesh.pressure", self.pressure),
+                           ("mesh.level", self.level), ("mesh.grading", self.grading),
+                           ("stepping.max_increment", self.max_increment),
+                           ("stepping.tolerance", self.tolerance)):
+            set_key(data, key, value)
+        step = data["stepping"]
+        step["initial_increment"] = min(step.get("initial_increment", 1e-3), self.max_increment)
+        return data
+
+    @classmethod
+    def of(cls, scene: Scene) -> Discretisation:
+        m, s = scene.mesh, scene.stepping
+        return cls(m.element, m.pressure, int(m.level), float(m.grading),
+                   float(s.max_increment), float(s.tolerance))
+
+
+@dataclass
+class Ladder:
+    """What the study varies (module docstring); ``levels`` per pair "Q4/P0"."""
+
+    pairs: tuple = PAIRS
+    levels: dict = field(default_factory=lambda: dict(LEVELS))
+    gradings: tuple = GRADINGS
+    caps: tuple = CAPS
+    tolerances: tuple = TOLERANCES
+
+    def runs(self, base: Discretisation) -> list[tuple[Discretisation, str]]:
+        """(discretisation, role) of every run, role "mesh" or the knob varied; each once."""
+        out, seen = [], set()
+
+        def add(d, role):
+            if d not in seen:
+                seen.add(d)
+                out.append((d, role))
+
+        for element, pressure in self.pairs:
+            for level in self.levels.get(f"{element}/{pressure}", ()):
+                add(replace(base, element=element, pressure=pressure, level=int(level)), "mesh")
+        for g in self.gradings:
+            add(replace(base, grading=float(g)), "grading")
+        for c in self.caps:
+            add(replace(base, max_increment=float(c)), "max_increment")
+        for t in self.tolerances:
+            add(replace(base, tolerance=float(t)), "tolerance")
+        return out
+
+
+# -- the quantities ----------------------------------------------------------------------------
+
+def default_points(scene: Scene) -> dict:
+    """Where the quantities are read when nothing is stated: four points along the last
+    compaction stage, in its own stop key (Ez for a strain target, density otherwise)."""
+    data = scene.to_dict()
+    stage = [s for s in data["load"]["stage"] if s["kind"] != "unload"][-1]
+    if "to_Ez" in stage:
+        end = float(stage["to_Ez"])
+        return {"Ez": [round(end * k / 4, 4) for k in (1, 2, 3, 4)]}
+    if "to_density" in stage:
+        start = 2 / 3 if scene.geometry.kind == "sphere" else math.pi / 4
+        end = float(stage["to_density"])
+        return {"density": [round(start + (end - start) * k / 4, 4) for k in (1, 2, 3, 4)]}
+    return {}
+
+
+READ_AT = {"Ez": ("pz_sy", "Sz_sy", "a_R0"), "density": ("Sm_sy", "pz_sy", "Sz_sy")}
+
+
+def quantities(columns: dict, points: dict) -> dict[str, float]:
+    """The quantities of one history: ``COLUMN@Q=V`` at the stated points, ``pz_min`` and
+    ``Ez_at_pz_min`` (-Ez there) where the run has pz and its minimum turned (nan if not)."""
+    out = {}
+    for q, targets in points.items():
+        for t in targets:
+            for c in READ_AT.get(q, ()):
+                if c in columns and q in columns:
+                    out[f"{c}@{q}={t:g}"] = (value_at(columns, q, t, c) if len(columns[q])
+                                             else math.nan)
+    if "pz_sy" in columns:
+        m = pz_minimum(columns) if len(columns["pz_sy"]) else None
+        ok = m is not None and m[2]
+        out["pz_min"] = m[0] if ok else math.nan
+        out["Ez_at_pz_min"] = m[1] if ok else math.nan
+    return out
+
+
+# -- the study ---------------------------------------------------------------------------------
+
+@dataclass
+class ConvergenceResult:
+    """What :func:`convergence` made: one row per run, the estimates, the references."""
+
+    rows: list[dict]
+    estimates: list[dict]
+    reference: dict
+    files: list[Path]
+
+    def front(self) -> list[dict]:
+        return [r for r in self.rows if r["pareto"]]
+
+
+def _load_base(scene) -> tuple[dict, dict]:
+    """(scene dict as written, validation context) of a path or a dict."""
+    if isinstance(scene, str | Path):
+        path = Path(scene)
+        try:
+            data = tomllib.loads(path.read_bytes().decode("utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+            raise SceneError([f"cannot read the scene: {exc}"], path) from None
+        return data, {"base_dir": path.parent, "stem": path.stem, "source": path}
+    return copy.deepcopy(scene), {}
+
+
+def plan(scene, ladder: Ladder | None = None, overrides: dict | None = None):
+    """(base Scene, [(Discretisation, role, validated scene dict)]) of a study; every scene is
+    validated first (SceneError naming the run and key, nothing run)."""
+    data, context = _load_base(scene)
+    data.pop("accuracy", None)  # the study sets the discretisation itself
+    for key, value in (overrides or {}).items():
+        set_key(data, key, value)
+    base = Scene.model_validate(data, context=context)
+    ladder = ladder or Ladder()
+    runs, problems = [], []
+    for d, role in ladder.runs(Discretisation.of(base)):
+        try:
+            sc = Scene.model_validate(d.apply(base.to_dict()))
+        except SceneError as exc:
+            problems += [f"run {d.name}: {p}" for p in exc.problems]
+            continue
+        runs.append((d, role, sc.to_dict()))
+    if problems:
+        raise SceneError(problems, context.get("source"))
+    if not runs:
+        raise SweepError(["the ladder has no runs (no levels for any pair, no knobs)"])
+    return base, runs
+
+
+def convergence(scene, out, *, ladder: Ladder | None = None, points: dict | None = None,
+                overrides: dict | None = None, scheduler=None, reuse: bool = True,
+                progress: bool = True, max_workers=None) -> ConvergenceResult:
+    """Run the study of ``scene`` (a TOML path or a dict) into ``out`` (module docstring).
+
+    ``points`` {"Ez": [...], "density": [...]}: where quantities are read (default:
+    :func:`default_points`); ``overrides`` {dotted key: value}: set in the scene first (a
+    shorter strain, another material). The rest are run_many's.
+    """
+    from powdercompact.studies.runs import RunSpec, run_many
+
+    base, runs = plan(scene, ladder, overrides)
+    points = points or default_points(base)
+    out = Path(out)
+    specs = [RunSpec(d.name, sc) for d, _, sc in runs]
+    histories = run_many(specs, out, scheduler=scheduler, reuse=reuse, progress=progress,
+                         max_workers=max_workers)
+    rows = [_row(d, role, histories[d.name], points) for d, role, _ in runs]
+    estimates = _estimates(rows)
+    reference = _reference(estimates)
+    _errors(rows, reference)
+    _mark_front(rows, Discretisation.of(base))
+    files = _write(out, rows, estimates, reference, base, ladder or Ladder(), points)
+    return ConvergenceResult(rows, estimates, reference, files)
+
+
+def _row(d: Discretisation, role: str, h, points: dict) -> dict:
+    from powdercompact.studies.sweeps import _cells, _run_json
+
+    info = _run_json(h) or h.info
+    counters = info.get("counters", {})
+    sc = info.get("scene")
+    return {"run": d.name, "role": role, **asdict(d), "pair": d.pair, "status": h.status,
+            "cells": _cells(sc) if sc else -1,
+            "increments": len(h), "attempts": int(counters.get("attempts", -1)),
+            "factorisations": int(counters.get("factorisations", -1)),
+            "evaluations": int(counters.get("evaluations", -1)),
+            "wall_time_s": float(info.get("wall_time_s", h.info.get("wall_time_s", math.nan))),
+            "peak_memory_mib": float(info.get("peak_memory_mib") or math.nan),
+            "quantities": quantities(h.columns, points) if h.status == "completed" else {}}
+
+
+def _estimates(rows: list[dict]) -> list[dict]:
+    """Richardson per pair and quantity over the pair's mesh ladder (consecutive levels)."""
+    out = []
+    for pair in dict.fromkeys(r["pair"] for r in rows if r["role"] == "mesh"):
+        ladder = sorted((r for r in rows if r["role"] == "mesh" and r["pair"] == pair),
+                        key=lambda r: r["level"])
+        levels = [r["level"] for r in ladder]
+        names = sorted(set().union(*(r["quantities"] for r in ladder)))
+        steps = {int(d) for d in np.diff(levels[-3:])}
+        ratio = 2.0 ** steps.pop() if len(steps) == 1 else math.nan  # each level halves h
+        formal = FORMAL_ORDER.get(pair.split("/")[0], 1.0)
+        for q in names:
+            values = [r["quantities"].get(q, math.nan) for r in ladder]
+            e = (richardson(values, ratio, formal) if math.isfinite(ratio)
+                 else Estimate(tuple(values), ratio, math.nan, values[-1], math.nan,
+                               "insufficient"))
+            out.append({"pair": pair, "quantity": q, "levels": levels, **e.as_dict()})
+    return out
+
+
+def _reference(estimates: list[dict]) -> dict:
+    """Per quantity the estimate of smallest relative uncertainty (ties: the first pair)."""
+    ref = {}
+    for e in estimates:
+        u = e["relative_uncertainty"]
+        if not math.isfinite(u):
+            continue
+        if e["quantity"] not in ref or u < ref[e["quantity"]]["relative_uncertainty"]:
+            ref[e["quantity"]] = e
+    return ref
+
+
+def _errors(rows: list[dict], reference: dict) -> None:
+    """Each run's relative error per quantity and the largest (``error``), with the largest
+    relative uncertainty of the references it was measured against (``error_uncertainty``)."""
+    for r in rows:
+        errs, unc = {}, []
+        for q, v in r["quantities"].items():
+            ref = reference.get(q)
+            if ref is None or not math.isfinite(v) or ref["extrapolated"] == 0:
+                continue
+            errs[q] = abs(v - ref["extrapolated"]) / abs(ref["extrapolated"])
+            unc.append(ref["relative_uncertainty"])
+        r["errors"] = errs
+        r["error"] = max(errs.values()) if errs else math.nan
+        r["error_uncertainty"] = max(unc) if unc else math.nan
+
+
+def _mark_front(rows: list[dict], base: Discretisation) -> None:
+    """``pareto``: no other completed run is both as fast and as accurate (one of them
+    strictly); ``default``: the package default discretisation (or the scene's, absent it;
+    neither may be in a short ladder)."""
+    ok = [r for r in rows if r["status"] == "completed" and math.isfinite(r["error"])
+          and math.isfinite(r["wall_time_s"])]
+    for r in rows:
+        r["pareto"] = r in ok and not any(
+            o["wall_time_s"] <= r["wall_time_s"] and o["error"] <= r["error"]
+            and (o["wall_time_s"] < r["wall_time_s"] or o["error"] < r["error"]) for o in ok)
+    default = next((r for r in rows if all(r[k] == v for k, v in DEFAULT.items())), None)
+    default = default or next((r for r in rows if r["run"] == base.name), None)
+    for r in rows:
+        r["default"] = r is default
+
+
+# -- the files ---------------------------------------------------------------------------------
+
+RUN_COLUMNS = ("run", "role", "pair", "level", "grading", "max_increment", "tolerance", "status",
+               "cells", "increments", "attempts", "factorisations", "evaluations",
+               "wall_time_s", "peak_memory_mib", "error", "error_uncertainty", "pareto",
+               "default")
+
+
+def runs_table(rows: list[dict]) -> dict[str, list]:
+    names = sorted(set().union(*(r["quantities"] for r in rows)))
+    table = {c: [r[c] for r in rows] for c in RUN_COLUMNS}
+    for q in names:
+        table[q] = [r["quantities"].get(q, math.nan) for r in rows]
+    for q in names:
+        table[f"err:{q}"] = [r["errors"].get(q, math.nan) for r in rows]
+    return table
+
+
+def estimates_table(estimates: list[dict], reference: dict) -> dict[str, list]:
+    cols = ("quantity", "pair", "levels", "values", "order", "behaviour", "extrapolated",
+            "uncertainty", "relative_uncertainty")
+    table = {c: [e[c] if c not in ("levels", "values") else
+                 " ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in e[c])
+                 for e in estimates] for c in cols}
+    table["reference"] = [reference.get(e["quantity"]) is e for e in estimates]
+    return table
+
+
+def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[Path]:
+    from powdercompact.io.atomic import atomic_open
+
+    out.mkdir(parents=True, exist_ok=True)
+    runs_t, est_t = runs_table(rows), estimates_table(estimates, reference)
+    files = [write_table(runs_t, out / FILES["runs"]), write_table(est_t, out / FILES["estimates"])]
+    short = {c: runs_t[c] for c in RUN_COLUMNS if c not in ("pareto",)}
+    with atomic_open(out / FILES["markdown"], "w", encoding="utf-8") as fh:
+        fh.write(f"# Convergence of {base.scene.name}\n\nQuantities read at "
+                 f"{json.dumps(points)}; errors relative to the Richardson references "
+                 "(estimates table, `reference` true).\n\n## Runs\n\n")
+        fh.write(markdown_table(short, digits=3))
+        fh.write("\n## Estimates\n\n")
+        fh.write(markdown_table(est_t, digits=4))
+    files.append(out / FILES["markdown"])
+    files.append(pareto_plot(rows, out / FILES["plot"], title=f"{base.scene.name}: error "
+                             "against wall time"))
+    record = {"scene": base.to_dict(), "points": points, "ladder": asdict(ladder),
+              "reference": {q: {k: e[k] for k in ("pair", "extrapolated", "uncertainty",
+                                                  "relative_uncertainty", "order", "behaviour")}
+                            for q, e in reference.items()},
+              "runs": [{k: v for k, v in r.items()} for r in rows]}
+    with atomic_open(out / FILES["json"], "w", encoding="utf-8") as fh:
+        json.dump(_finite(record), fh, indent=1, default=_json_default, allow_nan=False)
+        fh.write("\n")
+    files.append(out / FILES["json"])
+    return files
+
+
+def _finite(v):
+    """nan and inf as null (strict JSON), through dicts, lists and tuples."""
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_finite(x) for x in v]
+    if isinstance(v, float | np.floating) and not math.isfinite(v):
+        return None
+    return v
+
+
+def _json_default(v):
+    if isinstance(v, np.integer | np.floating):
+        return v.item()
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return str(v)
+
+
+MARKERS = {"Q4/P0": "o", "Q9/P1": "s", "Q4/none": "^", "Q8/P1": "D", "T6/P0": "v"}
+
+
+def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
+    """Error against wall time, log-log: one marker per pair (filled: mesh ladder, open: a knob
+    varied), the Pareto front joined, the default discretisation ringed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from powdercompact.io.atomic import atomic_path
+
+    fig = Figure(figsize=(7.0, 5.0), dpi=130)
+    ax = fig.add_subplot()
+    ok = [r for r in rows if r["status"] == "completed" and math.isfinite(r["error"])
+          and r["error"] > 0 and math.isfinite(r["wall_time_s"])]
+    for pair in dict.fromkeys(r["pair"] for r in ok):
+        for knob, face in ((True, "full"), (False, "none")):
+            pts = [r for r in ok if r["pair"] == pair and (r["role"] == "mesh") == knob]
+            if pts:
+                ax.plot([r["wall_time_s"] for r in pts], [r["error"] for r in pts],
+                        MARKERS.get(pair, "x"), fillstyle=face, ms=7, ls="none",
+                        label=f"{pair}, {'mesh level' if knob else 'one knob varied'}")
+        for r in (r for r in ok if r["pair"] == pair and r["role"] == "mesh"):
+            ax.annotate(f"L{r['level']}", (r["wall_time_s"], r["error"]), fontsize=7,
+                        xytext=(4, 3), textcoords="offset points")
+    front = sorted((r for r in ok if r["pareto"]), key=lambda r: r["wall_time_s"])
+    if front:
+        ax.step([r["wall_time_s"] for r in front], [r["error"] for r in front], "k--", lw=1,
+                where="post", label="Pareto front")
+    for r in (r for r in ok if r["default"]):
+        ax.plot(r["wall_time_s"], r["error"], "o", ms=16, mfc="none", mec="red", mew=1.5,
+                label=f"default ({r['pair']} L{r['level']})")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time of the run, s")
+    ax.set_ylabel("largest relative error against the extrapolated values")
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    if ok:
+        ax.legend(fontsize=7, loc="best")
+    else:
+        ax.text(0.5, 0.5, "no run with a measured error", ha="center", transform=ax.transAxes)
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+    return path
