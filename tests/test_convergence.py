@@ -1,0 +1,155 @@
+"""The convergence study (issue 13): the Richardson estimator, checked on a manufactured
+sequence and on a problem with a closed form, and ``powdercompact convergence`` end to end on a
+tiny ladder.
+
+References: the estimator is Roache's grid convergence index in the form of Celik et al.
+(2008) (powdercompact.studies.richardson; docs/accuracy.md, "The estimator"); the closed form is
+Lame's pressurised thick hollow sphere, u_rho(a) = p a^3 [(1 - 2 nu) a + (1 + nu) b^3 /
+(2 a^2)] / (E (b^3 - a^3)) (Timoshenko and Goodier, sec. 141), whose Q4/P0 nodal displacements
+converge as h^2 (tests/test_verification_linear.py measures the L2 order).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from powdercompact.assembly.loads import edge_load, radial_pressure
+from powdercompact.assembly.system import MechanicalSystem
+from powdercompact.cli import main
+from powdercompact.materials import LinearElastic
+from powdercompact.mesh import QuarterAnnulus
+from powdercompact.solver.newton import Constraints, NewtonOptions, newton
+from powdercompact.studies.richardson import richardson
+
+# -- the estimator on manufactured sequences ---------------------------------------------------
+
+
+@pytest.mark.parametrize(("limit", "c", "p"), [(2.0, 0.5, 1.5), (-1.3, 0.8, 1.0),
+                                               (0.7, -0.2, 2.0)])
+def test_richardson_recovers_order_and_limit_of_a_manufactured_sequence(limit, c, p):
+    """f(h) = limit + c h^p on h = 1/2, 1/4, 1/8, 1/16: the observed order is p and the
+    extrapolated value the limit, to round-off (the estimator is exact for this form)."""
+    h = 0.5 ** np.arange(1, 5)
+    e = richardson(limit + c * h**p, ratio=2.0, formal_order=2.0)
+    assert e.behaviour == "monotone"
+    assert e.order == pytest.approx(p, rel=1e-9)
+    assert e.extrapolated == pytest.approx(limit, rel=1e-12, abs=1e-12)
+    # the GCI of the finest value brackets its true error, 1.25 times over (Fs = 1.25)
+    true = abs(limit + c * h[-1] ** p - limit)
+    assert e.uncertainty == pytest.approx(1.25 * true, rel=1e-9)
+
+
+def test_richardson_order_above_formal_is_bounded_and_flagged():
+    """An observed order of 3 on a formal order of 1 is credited 1 only, with Fs = 3: the
+    band is then wider than the true error of the finest value (conservative, Roache 1998)."""
+    h = 0.5 ** np.arange(1, 4)
+    f = 1.0 + h**3
+    e = richardson(f, 2.0, formal_order=1.0)
+    assert e.behaviour == "bounded" and e.order == pytest.approx(3.0)
+    assert e.uncertainty >= abs(f[-1] - 1.0)
+
+
+def test_richardson_oscillation_and_divergence_give_a_spread_not_an_order():
+    """Oscillating values: no order, the finest value, the largest change as the band;
+    diverging values: three times that (docs/accuracy.md)."""
+    e = richardson([1.0, 1.2, 1.1])
+    assert e.behaviour == "oscillatory" and math.isnan(e.order)
+    assert e.extrapolated == 1.1 and e.uncertainty == pytest.approx(0.2)
+    d = richardson([1.0, 1.1, 1.3])
+    assert d.behaviour == "divergent" and d.uncertainty == pytest.approx(3 * 0.2)
+
+
+def test_two_meshes_use_the_formal_order_with_safety_factor_three():
+    e = richardson([1.2, 1.05], 2.0, formal_order=1.0)
+    assert e.behaviour == "two meshes"
+    assert e.extrapolated == pytest.approx(0.9)
+    assert e.uncertainty == pytest.approx(3 * 0.15)
+    assert richardson([1.0]).behaviour == "insufficient"
+
+
+# -- a closed form: Lame's thick sphere --------------------------------------------------------
+
+A, B, P, NU = 1.0, 2.0, 0.01, 0.3
+
+
+def inner_displacement(n_radial: int, n_theta: int) -> float:
+    """Mean radial displacement of the inner surface nodes, Q4/P0, small strain, E = 1."""
+    mesh = QuarterAnnulus(A, B, n_radial, n_theta, element="Q4")
+    system = MechanicalSystem(mesh, LinearElastic(1.0, NU), section="axisymmetric",
+                              strain="small", pressure="P0")
+    f_ext = edge_load(mesh.nodes, mesh.edge_sets["inner"], system.family.edge,
+                      radial_pressure(P), "axisymmetric")
+    dofs = np.concatenate([2 * mesh.node_sets["axis"], 2 * mesh.node_sets["symmetry"] + 1])
+    res = newton(system, np.zeros(system.n_dofs), system.initial_state(),
+                 Constraints(dofs, np.zeros(len(dofs))), f_ext,
+                 NewtonOptions(tol=1e-10, force_floor=1e-12))
+    assert res.converged, res.message
+    inner = mesh.node_sets["inner"]
+    X, u = mesh.nodes[inner], res.u.reshape(-1, 2)[inner]
+    return float(np.mean(np.sum(u * X, axis=1) / np.linalg.norm(X, axis=1)))
+
+
+def test_richardson_band_brackets_the_true_error_of_the_thick_sphere():
+    """Three meshes (2 x 4, 4 x 8, 8 x 16 cells): the GCI band of the finest value contains
+    the exact u_rho(a), and the extrapolated value is closer to it than the finest mesh."""
+    exact = P * A**3 * ((1 - 2 * NU) * A + (1 + NU) * B**3 / (2 * A**2)) / (B**3 - A**3)
+    values = [inner_displacement(n, 2 * n) for n in (2, 4, 8)]
+    e = richardson(values, 2.0, formal_order=2.0)
+    true_fine, true_ext = abs(values[-1] - exact), abs(e.extrapolated - exact)
+    print(f"u(a) = {values}, exact {exact:.6g}; order {e.order:.3f}, GCI {e.uncertainty:.3g}, "
+          f"true error {true_fine:.3g}, extrapolated off by {true_ext:.3g}")
+    assert e.behaviour == "monotone"
+    assert true_fine <= e.uncertainty
+    assert true_ext < true_fine
+    assert 1.5 <= e.order <= 2.5  # nodal displacements of Q4: h^2
+
+
+# -- the command end to end ---------------------------------------------------------------------
+
+TINY = ["--pairs", "Q4/P0", "--levels", "Q4/P0=0,1", "--gradings", "", "--caps", "0.02",
+        "--tolerances", "", "--set", "mesh.level=0", "--set", "load.stage.1.to_Ez=-0.03",
+        "--set", "output.vtk_at_Ez=[]", "--at", "Ez=-0.02,-0.03", "--jobs", "1", "--quiet"]
+
+
+def test_convergence_command_writes_table_estimates_and_pareto_plot(tmp_path):
+    """Levels 0 and 1 of Q4/P0 and a step cap of 0.02 at level 0, uniaxial to Ez = -0.03:
+    every file written, one row per run with its counters, errors against the two-mesh
+    extrapolation, a Pareto front, and the PNG a real image."""
+    out = tmp_path / "conv"
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 *TINY]) == 0
+    with open(out / "convergence.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["run"] for r in rows] == ["Q4-P0_L0_g4_cap0.01_tol1e-08",
+                                        "Q4-P0_L1_g4_cap0.01_tol1e-08",
+                                        "Q4-P0_L0_g4_cap0.02_tol1e-08"]
+    for r in rows:
+        assert r["status"] == "completed"
+        assert int(r["factorisations"]) > 0 and int(r["increments"]) > 0
+        assert float(r["wall_time_s"]) > 0 and float(r["peak_memory_mib"]) > 10
+        assert math.isfinite(float(r["error"]))
+        assert float(r["Sz_sy@Ez=-0.03"]) > 0
+    assert any(r["pareto"] == "True" for r in rows)
+    record = json.loads((out / "convergence.json").read_text())
+    ref = record["reference"]["Sz_sy@Ez=-0.03"]
+    assert ref["pair"] == "Q4/P0" and ref["uncertainty"] > 0
+    md = (out / "convergence.md").read_text()
+    assert "## Estimates" in md and "two meshes" in md
+    png = (out / "pareto.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_convergence_command_refuses_bad_ladders_with_status_2(tmp_path, capsys):
+    out = tmp_path / "bad"
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 "--pairs", "Q4/P0", "--levels", "Q9/P1=1,2"]) == 2
+    assert "--levels Q9/P1: not one of --pairs" in capsys.readouterr().err
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 "--set", "mesh.level=9"]) == 2
+    assert "level" in capsys.readouterr().err
+    assert not out.exists()
