@@ -148,6 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
                       "(repeatable; default: four points along the last stage)")
     conv.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                       help="set a dotted scene key first, e.g. load.stage.1.to_Ez=-0.3")
+    conv.add_argument("--calibrate", type=Path, metavar="FILE",
+                      help="write the study into the accuracy calibration FILE (the shipped "
+                      "one: powdercompact/data/accuracy_calibration.json)")
     conv.add_argument("--fresh", action="store_true", help="rerun runs already in DIR")
     conv.add_argument("--jobs", type=int, metavar="N",
                       help="local processes (default: one per core)")
@@ -365,6 +368,15 @@ def _ladder(args: argparse.Namespace):
                   _numbers(args.caps, "--caps"), _numbers(args.tolerances, "--tolerances"))
 
 
+def _description(args: argparse.Namespace) -> str:
+    """The study as a command line (what a calibration says it was made from)."""
+    parts = [f"powdercompact convergence {args.scene.as_posix()}", f"--pairs {args.pairs}",
+             *(f"--levels {v}" for v in args.levels), f"--gradings '{args.gradings}'",
+             f"--caps '{args.caps}'", f"--tolerances '{args.tolerances}'",
+             *(f"--at {v}" for v in args.at), *(f"--set {v}" for v in args.sets)]
+    return " ".join(parts)
+
+
 def cmd_convergence(args: argparse.Namespace) -> int:
     if not args.scene.is_file():
         raise UsageError(f"no such scene file: {args.scene}")
@@ -395,6 +407,13 @@ def cmd_convergence(args: argparse.Namespace) -> int:
               + (" (default)" if r["default"] else ""))
     for path in result.files:
         print(path)
+    if args.calibrate is not None:
+        import json
+
+        from powdercompact.studies.calibration import update_calibration
+
+        record = json.loads((args.out / "convergence.json").read_text(encoding="utf-8"))
+        print(update_calibration(args.calibrate, record, _description(args)))
     if failed:
         raise PowderCompactError(f"{len(failed)} of {len(result.rows)} runs failed: "
                                  f"{', '.join(failed)} (see their run.json)")

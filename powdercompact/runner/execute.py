@@ -140,6 +140,8 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
     digest = model_digest(model, scene_dict)
     columns = history_columns(scene.walls(), scene.geometry.section)
     extra = {"history_columns": list(columns), "stages": [], "warnings": list(warnings)}
+    if scene.accuracy is not None:  # what the calibration chose for the asked accuracy
+        extra["accuracy"] = {"target": scene.accuracy.target, **scene.accuracy.choice}
     if checkpoint is not None:
         extra["resumed_from"] = str(checkpoint.path) if checkpoint.path else "checkpoint"
     newton, stepping = solver_options(scene, model)

@@ -6,6 +6,7 @@ from typing import Any
 
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
 
+from powdercompact.scene.accuracy import Accuracy, accuracy_problems
 from powdercompact.scene.base import _given, _Table
 from powdercompact.scene.errors import SceneError, describe
 from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
@@ -31,6 +32,7 @@ class Scene(_Table):
     scene: SceneInfo = Field(default_factory=SceneInfo)
     geometry: Geometry = Field(default_factory=Geometry)
     mesh: MeshSpec = Field(default_factory=MeshSpec)
+    accuracy: Accuracy | None = None
     material: MaterialSpec = Field(default_factory=MaterialSpec)
     kinematics: Kinematics = Field(default_factory=Kinematics)
     walls_table: Walls = Field(default_factory=Walls, alias="walls")
@@ -71,8 +73,9 @@ class Scene(_Table):
     def _across_tables(self, info: ValidationInfo) -> Scene:
         if self.scene.name is None:
             self.scene.name = (info.context or {}).get("stem") or "scene"
-        problems = (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
-                    + self._frame_problems())
+        problems = accuracy_problems(self)
+        problems += (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
+                     + self._frame_problems())
         if problems:
             raise ValueError("\n".join(problems))
         return self
@@ -128,7 +131,7 @@ class Scene(_Table):
 
 # The table model behind each TOML table path, for the error messages.
 _TABLES: dict[str, type[BaseModel]] = {
-    "": Scene, "scene": SceneInfo, "geometry": Geometry, "mesh": MeshSpec,
+    "": Scene, "scene": SceneInfo, "geometry": Geometry, "mesh": MeshSpec, "accuracy": Accuracy,
     "material": MaterialSpec, "kinematics": Kinematics, "walls": Walls, "load": Load,
     "load.stage": Stage, "stepping": Stepping, "output": Output,
 }

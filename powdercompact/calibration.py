@@ -1,0 +1,102 @@
+"""The accuracy calibration shipped with the package: which discretisation meets which error.
+
+``powdercompact/data/accuracy_calibration.json`` is written by the convergence study
+(``powdercompact convergence SCENE --out DIR --calibrate FILE``; docs/accuracy.md,
+"Regenerating the calibration"). For each load path it lists the discretisations the study
+ran, each with its measured error (the largest relative distance of its quantities from the
+Richardson-extrapolated values), the uncertainty of those values, and its cost. A scene's
+``[accuracy] target`` picks the cheapest listed discretisation whose estimated error, measured
+error plus the extrapolation's own uncertainty, is at most the target (:func:`choose`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+CALIBRATION_FILE = Path(__file__).parent / "data" / "accuracy_calibration.json"
+KNOBS = ("element", "pressure", "level", "grading", "max_increment", "tolerance")
+
+
+class CalibrationError(ValueError):
+    """No calibrated discretisation meets a request (the message says what the best is)."""
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The discretisation picked for a target, and what the calibration says of it."""
+
+    path: str
+    knobs: dict
+    estimated_error: float
+    measured_error: float
+    reference_uncertainty: float
+    wall_time_s: float
+    calibration: str
+
+    def as_dict(self) -> dict:
+        return {"path": self.path, **{f"chosen_{k}": v for k, v in self.knobs.items()},
+                "estimated_error": self.estimated_error, "measured_error": self.measured_error,
+                "reference_uncertainty": self.reference_uncertainty,
+                "calibrated_wall_time_s": self.wall_time_s, "calibration": self.calibration}
+
+
+@lru_cache(maxsize=4)
+def _load(path: str) -> dict:
+    with open(path, encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+def calibration(path=None) -> dict:
+    """The calibration as stored ({"paths": {kind: {...}}}); {} when the file is missing.
+    ``path`` None: the shipped one (:data:`CALIBRATION_FILE`, read when called)."""
+    try:
+        return _load(str(path or CALIBRATION_FILE))
+    except FileNotFoundError:
+        return {}
+
+
+def estimated_error(candidate: dict) -> float:
+    """Measured error plus the reference's relative uncertainty (module docstring)."""
+    err, unc = candidate.get("error"), candidate.get("error_uncertainty")
+    if err is None or unc is None:
+        return math.inf
+    return float(err) + float(unc)
+
+
+def choose(kind: str, target: float, fixed: dict | None = None, path=None) -> Choice:
+    """The cheapest calibrated discretisation of load path ``kind`` meeting ``target``.
+
+    ``fixed`` {knob: value}: knobs the scene sets itself (an explicit step cap): only
+    candidates with those values are considered. CalibrationError when the path has no
+    calibration or nothing listed meets the target (the message names the best there is).
+    """
+    paths = calibration(path).get("paths", {})
+    if kind not in paths:
+        raise CalibrationError(f"no calibration for a {kind} path; calibrated: "
+                               f"{', '.join(sorted(paths)) or 'none'}")
+    entry = paths[kind]
+    cands = [c for c in entry["candidates"] if c.get("status") == "completed"
+             and all(c[k] == v for k, v in (fixed or {}).items())]
+    if not cands:
+        raise CalibrationError(f"no calibrated {kind} discretisation has "
+                               + ", ".join(f"{k} = {v}" for k, v in (fixed or {}).items()))
+    ok = [c for c in cands if estimated_error(c) <= target]
+    if not ok:
+        best = min(cands, key=estimated_error)
+        raise CalibrationError(
+            f"no calibrated {kind} discretisation meets {target:g}; the most accurate, "
+            f"{_describe(best)}, is estimated at {estimated_error(best):.3g} "
+            f"(calibration: {entry.get('ladder', '?')})")
+    c = min(ok, key=lambda c: (c["wall_time_s"], c.get("factorisations", 0)))
+    return Choice(kind, {k: c[k] for k in KNOBS}, estimated_error(c), float(c["error"]),
+                  float(c["error_uncertainty"]), float(c["wall_time_s"]),
+                  entry.get("ladder", ""))
+
+
+def _describe(c: dict) -> str:
+    return (f"{c['element']}/{c['pressure']} level {c['level']}, grading {c['grading']:g}, "
+            f"max_increment {c['max_increment']:g}, tolerance {c['tolerance']:g}")
