@@ -35,6 +35,8 @@ from types import SimpleNamespace
 from powdercompact.paper import figures as F
 from powdercompact.paper.report import full_reference as R
 from powdercompact.paper.report import validation_rows, write_report
+from powdercompact.paper.report.errors import with_errors
+from powdercompact.paper.report.html import write_html
 
 log = logging.getLogger("powdercompact.paper.reproduce")
 
@@ -330,7 +332,7 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
     if WITH_FIG5:
         log.info("paper: Fig. 5")
         figs += _fig5(out, p)
-    rows = validation_rows(roles, surfaces)
+    rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
     info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
             "mesh": _mesh_text(p), "n_directions": len(_directions(A, p))
             if A.probing is not None else None,
@@ -339,5 +341,6 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
             "modules_missing": [k for k, v in vars(A).items() if v is None]}
     reference = _full_reference(out, rows, info)
     report = write_report(out / "report.md", rows, figs, info, reference)
+    write_html(report)
     log.info("paper: report %s (%.0f s)", report, info["wall_time_s"])
     return report

@@ -24,12 +24,27 @@ def path_kind(scene: dict) -> str:
     return kinds[0]
 
 
+def column_errors(run: dict, reference: dict) -> dict:
+    """{history column: largest (measured error + reference relative uncertainty)} over the
+    quantities read from that column (``pz_sy@Ez=-0.1`` -> ``pz_sy``; ``pz_min``)."""
+    out = {}
+    for q, err in run.get("errors", {}).items():
+        ref = reference.get(q) or {}
+        unc = ref.get("relative_uncertainty")
+        if err is None or unc is None:
+            continue
+        col = q.split("@")[0]
+        out[col] = max(out.get(col, 0.0), float(err) + float(unc))
+    return out
+
+
 def calibration_entry(record: dict, description: str) -> dict:
     """The entry of one study (its convergence.json ``record``)."""
     import powdercompact
 
     cands = [{**{k: r[k] for k in KNOBS}, "status": r["status"], "role": r["role"],
               "error": r["error"], "error_uncertainty": r["error_uncertainty"],
+              "column_errors": column_errors(r, record["reference"]),
               "wall_time_s": r["wall_time_s"], "factorisations": r["factorisations"],
               "cells": r["cells"], "peak_memory_mib": r["peak_memory_mib"]}
              for r in record["runs"]]

@@ -31,6 +31,7 @@ from powdercompact.paper.figures.common import (
     SurfaceData,
     as_surface,
     columns,
+    fe_curve,
     signed,
 )
 from powdercompact.paper.figures.common import _first_attr as _first_attr
@@ -51,7 +52,7 @@ from powdercompact.paper.figures.yield_surfaces import fig14, fig15, fig16, mode
 
 __all__ = [
     "CSV_COLUMNS", "DENSITY_0", "PLANE_STRAIN_PZ", "SIGNED_NOTE", "Curve", "FigureResult",
-    "SurfaceData", "as_surface", "columns", "draw", "fig4a", "fig4b", "fig6a_cylinder",
+    "SurfaceData", "as_surface", "columns", "draw", "fe_curve", "fig4a", "fig4b", "fig6a_cylinder",
     "fig6a_sphere", "fig6b", "fig7", "fig8a", "fig8b", "fig10a", "fig10b", "fig11a", "fig11b",
     "fig12", "fig14", "fig15", "fig16", "model_curves", "signed",
 ]

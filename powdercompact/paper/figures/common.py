@@ -53,13 +53,25 @@ class FigureResult:
 
 @dataclass
 class Curve:
-    """One plotted line: legend label, x, y, matplotlib style and extra CSV columns."""
+    """One plotted line: legend label, x, y, matplotlib style and extra CSV columns;
+    ``band``: the absolute half-width of its estimated discretisation error (FE curves with
+    a calibrated estimate: :mod:`powdercompact.paper.errors`), drawn shaded."""
 
     label: str
     x: np.ndarray
     y: np.ndarray
     style: dict = field(default_factory=dict)
     extra: dict[str, np.ndarray] = field(default_factory=dict)
+    band: np.ndarray | None = None
+
+
+def fe_curve(label: str, history, column: str, x, y=None, style=None) -> Curve:
+    """An FE curve of ``column`` with its error band (none without an estimate)."""
+    from powdercompact.paper.errors import band
+
+    c = columns(history)
+    y = c[column] if y is None else y
+    return Curve(label, x, y, dict(style or {}), band=band(history, column, y))
 
 
 @dataclass

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns
+from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns, fe_curve
 from powdercompact.paper.figures.drawing import _need, draw
 
 # -- Figs. 7 and 8: isostatic and closed die against density -------------------------------------
@@ -18,11 +18,16 @@ def _two_paths(isostatic, closed_die, keys, missing):
     return out
 
 
+def _runs(isostatic, closed_die) -> dict:
+    return {"isostatic": isostatic, "closed die": closed_die}
+
+
 def fig7(isostatic, closed_die, png, helle=None) -> FigureResult:
     """Sm/sigma_y against density, isostatic and closed die, with Helle's eq. 9."""
     missing = []
     paths = _two_paths(isostatic, closed_die, ("Sm_sy",), missing)
-    curves = [Curve(f"FE {k}", c["density"], c["Sm_sy"]) for k, c in paths.items()]
+    runs = _runs(isostatic, closed_die)
+    curves = [fe_curve(f"FE {k}", runs[k], "Sm_sy", c["density"]) for k, c in paths.items()]
     if helle is not None:
         d = np.linspace(2.0 / 3.0, 0.95, 60)
         for d0, ls in ((DENSITY_0, "--"), (2.0 / 3.0, ":")):
@@ -43,11 +48,12 @@ def fig8a(isostatic, closed_die, png) -> FigureResult:
     """Ar/A0 and Az/A0 against density, isostatic and closed die."""
     missing = []
     paths = _two_paths(isostatic, closed_die, ("Ar_A0", "Az_A0"), missing)
-    curves = []
+    curves, runs = [], _runs(isostatic, closed_die)
     for i, (k, c) in enumerate(paths.items()):
-        curves += [Curve(f"FE {k} Ar/A0", c["density"], c["Ar_A0"], {"color": f"C{i}"}),
-                   Curve(f"FE {k} Az/A0", c["density"], c["Az_A0"],
-                         {"color": f"C{i}", "ls": "--"})]
+        curves += [fe_curve(f"FE {k} Ar/A0", runs[k], "Ar_A0", c["density"],
+                            style={"color": f"C{i}"}),
+                   fe_curve(f"FE {k} Az/A0", runs[k], "Az_A0", c["density"],
+                            style={"color": f"C{i}", "ls": "--"})]
     return draw(png, "fig8a", "Fig. 8a  radial and axial contact areas", "density",
                 "area / A0 (A0 = 4 pi R0^2)", curves, missing,
                 "Radial (annulus, Ar = 4 pi R b) and axial (Az = pi a^2) contact areas over "
@@ -58,7 +64,8 @@ def fig8b(isostatic, closed_die, png, helle=None) -> FigureResult:
     """As against density, isostatic and closed die, with Helle's eq. 12."""
     missing = []
     paths = _two_paths(isostatic, closed_die, ("As",), missing)
-    curves = [Curve(f"FE {k}", c["density"], c["As"]) for k, c in paths.items()]
+    runs = _runs(isostatic, closed_die)
+    curves = [fe_curve(f"FE {k}", runs[k], "As", c["density"]) for k, c in paths.items()]
     if helle is not None:
         d = np.linspace(DENSITY_0, 0.95, 60)
         curves.append(Curve(f"Helle eq. 12, density_0 = {DENSITY_0:g}", d,

@@ -49,8 +49,15 @@ def draw(png, name: str, title: str, xlabel: str, ylabel: str, curves: Sequence[
     """
     png = Path(png)
     fig, ax = _new_axes()
+    banded = False
     for c in curves:
-        ax.plot(c.x, c.y, label=c.label, **c.style)
+        (line,) = ax.plot(c.x, c.y, label=c.label, **c.style)
+        if c.band is not None:
+            ax.fill_between(c.x, c.y - c.band, c.y + c.band, color=line.get_color(),
+                            alpha=0.2, lw=0)
+            banded = True
+    if banded:  # what the shading is, once per figure
+        note = (note + "; " if note else "") + "shaded: estimated discretisation error"
     if decorate is not None:
         decorate(ax)
     ax.set_xlabel(xlabel)

@@ -6,7 +6,14 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, columns, signed
+from powdercompact.paper.figures.common import (
+    SIGNED_NOTE,
+    Curve,
+    FigureResult,
+    columns,
+    fe_curve,
+    signed,
+)
 from powdercompact.paper.figures.drawing import _need, draw
 
 # -- Figs. 10 and 11: proportional paths against Ez ----------------------------------------------
@@ -20,7 +27,7 @@ def _paths_figure(paths: Mapping[float, object], png, name, key, title, ylabel, 
             continue
         if np.nanmax(np.abs(c["Ez"])) < 1e-9:
             continue  # radial straining (psi = pi): Ez stays 0, nothing to draw against it
-        curves.append(Curve(f"psi = {psi:g} pi", -c["Ez"], c[key]))
+        curves.append(fe_curve(f"psi = {psi:g} pi", paths.get(psi), key, -c["Ez"]))
     note = "psi = pi (Ez = 0) not drawn" if 1.0 in paths else None
     return draw(png, name, title, "-Ez", ylabel, curves, missing, caption, note=note)
 

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.paper.figures.common import PLANE_STRAIN_PZ, Curve, FigureResult, columns
+from powdercompact.paper.figures.common import (
+    PLANE_STRAIN_PZ,
+    Curve,
+    FigureResult,
+    columns,
+    fe_curve,
+)
 from powdercompact.paper.figures.drawing import _hline, _need, draw
 
 # -- Fig. 4: uniaxial geometry -------------------------------------------------------------------
@@ -14,7 +20,7 @@ def fig4a(uniaxial, png) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("a_R0", "H_R0", "R_R0")):
         x = -c["Ez"]
-        curves = [Curve(f"FE {q[0]}/R0", x, c[q]) for q in ("a_R0", "H_R0", "R_R0")]
+        curves = [fe_curve(f"FE {q[0]}/R0", uniaxial, q, x) for q in ("a_R0", "H_R0", "R_R0")]
     return draw(png, "fig4a", "Fig. 4a  uniaxial compression: particle geometry",
                 "-Ez = -ln(H/R0)", "length / R0", curves, missing,
                 "Contact radius a, half height H and mid-section radius R (over R0) against "
@@ -26,8 +32,8 @@ def fig4b(uniaxial, png, laptev=None) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("a_R0", "H_R0")):
         x, h = -c["Ez"], c["H_R0"]
-        curves = [Curve("FE a/R0", x, c["a_R0"], {"color": "C0"}),
-                  Curve("FE a/H", x, c["a_R0"] / h, {"color": "C1"})]
+        curves = [fe_curve("FE a/R0", uniaxial, "a_R0", x, style={"color": "C0"}),
+                  fe_curve("FE a/H", uniaxial, "a_R0", x, c["a_R0"] / h, {"color": "C1"})]
         if laptev is not None:
             a = np.asarray(laptev.predict("a_R0(H_R0)", h, extrapolate=True), float)
             curves += [Curve("Laptev eq. 8 a/R0", x, a, {"color": "C0", "ls": "--"}),
@@ -47,8 +53,8 @@ def fig6a_sphere(uniaxial, png) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("pz_sy", "Sz_sy")):
         x = -c["Ez"]
-        curves = [Curve("FE sphere pz_bar/sigma_y", x, c["pz_sy"]),
-                  Curve("FE sphere Sz/sigma_y", x, c["Sz_sy"])]
+        curves = [fe_curve("FE sphere pz_bar/sigma_y", uniaxial, "pz_sy", x),
+                  fe_curve("FE sphere Sz/sigma_y", uniaxial, "Sz_sy", x)]
     return draw(png, "fig6a_sphere", "Fig. 6a  sphere, uniaxial: contact pressure and Sz",
                 "-Ez", "stress / sigma_y (compression positive)", curves, missing,
                 "Mean axial contact pressure and macroscopic axial stress against the axial "
@@ -59,9 +65,11 @@ def fig6a_cylinder(cylinder, png, uniaxial=None) -> FigureResult:
     """pz_bar/sigma_y against -Ez for the plane-strain cylinder (and the sphere beside it)."""
     c, s, missing, curves = columns(cylinder), columns(uniaxial), [], []
     if _need(c, "plane-strain cylinder run", missing, ("pz_sy",)):
-        curves.append(Curve("FE cylinder (plane strain) pz_bar/sigma_y", -c["Ez"], c["pz_sy"]))
+        curves.append(fe_curve("FE cylinder (plane strain) pz_bar/sigma_y", cylinder, "pz_sy",
+                               -c["Ez"]))
     if s is not None and "pz_sy" in s:
-        curves.append(Curve("FE sphere pz_bar/sigma_y", -s["Ez"], s["pz_sy"], {"ls": "--"}))
+        curves.append(fe_curve("FE sphere pz_bar/sigma_y", uniaxial, "pz_sy", -s["Ez"],
+                               style={"ls": "--"}))
     return draw(png, "fig6a_cylinder", "Fig. 6a  cylinder between plates (plane strain)",
                 "-Ez", "pz_bar / sigma_y", curves, missing,
                 "Mean contact pressure of a plane-strain cylinder between frictionless plates, "
@@ -78,7 +86,7 @@ def fig6b(uniaxial, cylinder, png) -> FigureResult:
     for label, h in (("sphere", uniaxial), ("cylinder (plane strain)", cylinder)):
         c = columns(h)
         if _need(c, f"{label} run", missing, ("pz_sy", "a_R0", "H_R0")):
-            curves.append(Curve(f"FE {label}", c["a_R0"] / c["H_R0"], c["pz_sy"]))
+            curves.append(fe_curve(f"FE {label}", h, "pz_sy", c["a_R0"] / c["H_R0"]))
     a_h = np.linspace(0.0, 1.0, 201)[1:]
     curves.append(Curve("slip-line block (Prandtl; Hill 1950)", a_h, block_pressure(a_h),
                         {"color": "k", "ls": "--"}))

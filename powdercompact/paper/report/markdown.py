@@ -24,7 +24,7 @@ def _table(rows, reference=None) -> list[str]:
     cols = ["quantity", "paper (section)", "ours"]
     if reference is not None:
         cols += [f"full run (level {reference.get('mesh_level', '?')})", "quick - full"]
-    cols += ["difference", "bound", "within?"]
+    cols += ["difference", "bound", "within?", "our error (est.)", "within, with its error?"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for r in rows:
         ours = r["ours"] if r["within"] is not None or r["ours"] != "-" else r["note"] or "-"
@@ -35,9 +35,18 @@ def _table(rows, reference=None) -> list[str]:
             cells += [ref["ours"] if ref else "-", compare(r, ref)]
             if ref is not None and ref["within"] != r["within"]:
                 verdict += f" (full run: {_VERDICT[ref['within']]})"
-        cells += [r["difference"], r["bound"], verdict]
+        cells += [r["difference"], r["bound"], verdict, _error(r),
+                  r.get("within_error") or "-"]
         lines.append("| " + " | ".join(_cell(x) for x in cells) + " |")
     return lines
+
+
+def _error(r) -> str:
+    """Our number's estimated discretisation error (paper/report/errors.py), or why none."""
+    e = r.get("error")
+    if e is None:
+        return "no estimate" if "error" in r else "-"
+    return f"+- {e:.2g}"
 
 
 def _rel(path, base: Path) -> str:
@@ -149,7 +158,10 @@ def write_report(path, rows, figures, run_info, reference=None) -> Path:
     if unchecked:
         lines += ["", "Not checked (the runs needed are missing or too short):", ""]
         lines += [f"- {r['quantity']}: {r['note'] or 'no data'}." for r in unchecked]
-    lines += ["", "## Numbers the paper states", "", *_table(rows, reference), ""]
+    lines += ["", "## Numbers the paper states", "",
+              "Our error (est.): the number's estimated discretisation error, from the accuracy "
+              "calibration of its run's path and mesh (docs/accuracy.md); the last column "
+              "repeats the check at both ends of that error.", "", *_table(rows, reference), ""]
     if missing:
         lines += ["## Figures with missing data", ""]
         lines += [f"- {f.name}: {'; '.join(f.missing)}" for f in missing] + [""]

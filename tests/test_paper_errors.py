@@ -1,0 +1,121 @@
+"""Error bands and error estimates in the paper's figures and report, and report.html
+(issue 13).
+
+The estimates come from an accuracy calibration; here a small one written by the test (its
+numbers are inputs: 1 % on the uniaxial columns, 10 % on the isostatic minimum), so that the
+expected bands and verdicts follow by arithmetic: a minimum of 1.90 against the paper's 1.92
+(within 5 %) moved by +-10 % lies at 1.71 and 2.09, outside 5 % at both ends: "cannot tell".
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+from html.parser import HTMLParser
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from test_paper import _path, _uniaxial
+
+import powdercompact.calibration as cal
+from powdercompact.paper import figures as F
+from powdercompact.paper.errors import band, relative_error
+from powdercompact.paper.report import validation_rows, write_report
+from powdercompact.paper.report.errors import with_errors
+from powdercompact.paper.report.html import write_html
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+MESH = {"element": "Q4", "pressure": "P0", "level": 3, "grading": 4.0}
+STEP = {"max_increment": 0.01, "tolerance": 1e-8}
+
+
+def _cand(cols):
+    return {**MESH, **STEP, "status": "completed", "role": "mesh", "error": 0.0,
+            "error_uncertainty": 0.0, "wall_time_s": 1.0, "column_errors": cols}
+
+
+@pytest.fixture
+def calibrated(tmp_path, monkeypatch):
+    data = {"paths": {
+        "uniaxial": {"candidates": [_cand({"pz_sy": 0.01, "Sz_sy": 0.01, "a_R0": 0.01})]},
+        "isostatic": {"candidates": [_cand({"pz_sy": 0.10, "Sm_sy": 0.02})]}}}
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(data))
+    monkeypatch.setattr(cal, "CALIBRATION_FILE", path)
+
+
+def _history(cols, stage):
+    scene = {"mesh": dict(MESH), "stepping": dict(STEP), "load": {"stage": [stage]}}
+    return SimpleNamespace(columns=cols, info={"scene": scene})
+
+
+def test_fe_curves_carry_the_calibrated_band(calibrated):
+    u = _history(_uniaxial(), {"kind": "uniaxial", "to_Ez": -0.5})
+    assert relative_error(u, "pz_sy") == 0.01
+    assert relative_error(u, "H_R0") == 0.0  # the control: exact
+    assert relative_error(u, "R_R0") == 0.01  # free in uniaxial: an FE result
+    assert relative_error(u, "Az_A0") == 0.01  # not read by the study: the path's largest
+    c = F.fe_curve("FE pz", u, "pz_sy", -u.columns["Ez"])
+    np.testing.assert_allclose(c.band, 0.01 * np.abs(u.columns["pz_sy"]))
+    iso = _history(_path(1.25, 1.9, 0.11), {"kind": "proportional", "psi_pi": 1.25,
+                                             "to_density": 0.97})
+    assert relative_error(iso, "pz_sy") == 0.10  # psi = 1.25 pi is the isostatic path
+    uncalibrated = _history(_uniaxial(), {"kind": "radial", "to_Er": -0.2})
+    assert band(uncalibrated, "pz_sy", [1.0]) is None
+    assert band(_uniaxial(), "pz_sy", [1.0]) is None  # plain columns: no run, no estimate
+
+
+def test_report_numbers_carry_their_error_and_a_verdict_using_it(calibrated, tmp_path):
+    roles = {"uniaxial": _history(_uniaxial(), {"kind": "uniaxial", "to_Ez": -0.5}),
+             "isostatic": _history(_path(1.25, 1.90, 0.11),
+                                   {"kind": "proportional", "psi_pi": 1.25,
+                                    "to_density": 0.97})}
+    rows = with_errors(validation_rows(roles, {}), roles, {}, validation_rows)
+    by = {r["quantity"]: r for r in rows}
+    iso = by["isostatic min pz_bar/sigma_y"]
+    assert iso["within"] is True
+    assert iso["error"] == pytest.approx(0.10 * iso["value"][0], rel=1e-6)
+    assert iso["within_error"] == "cannot tell"
+    assert by["-Ez at isostatic min pz_bar"]["error"] is None  # scaling pz does not move it
+    report = write_report(tmp_path / "report.md", rows, [], {"mode": "full", "runs": []})
+    text = report.read_text()
+    assert "| our error (est.) | within, with its error? |" in text
+    assert "| yes | +- 0.19 | cannot tell |" in text
+
+
+class _Images(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images, self.tables, self.cells = [], 0, []
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.images.append(dict(attrs))
+        self.tables += tag == "table"
+
+    def handle_data(self, data):
+        self.cells.append(data)
+
+
+def test_report_html_is_one_page_with_every_figure_embedded(tmp_path):
+    figs = [F.fig4a(_uniaxial(), tmp_path / "figures" / "fig4a.png"),
+            F.fig6a_sphere(_uniaxial(), tmp_path / "figures" / "fig6a_sphere.png")]
+    roles = {"uniaxial": _uniaxial(), "isostatic": _path(1.25, 2.2, 0.10)}
+    report = write_report(tmp_path / "report.md", validation_rows(roles, {}), figs,
+                          {"mode": "full", "runs": []})
+    page = write_html(report)
+    parser = _Images()
+    text = page.read_text(encoding="utf-8")
+    parser.feed(text)
+    parser.close()
+    assert text.startswith("<!DOCTYPE html>") and text.rstrip().endswith("</html>")
+    assert [i["alt"] for i in parser.images] == ["fig4a", "fig6a_sphere"]
+    for img, fig in zip(parser.images, figs, strict=True):
+        head, _, payload = img["src"].partition(",")
+        assert head == "data:image/png;base64"
+        assert base64.b64decode(payload, validate=True) == fig.png.read_bytes()
+    assert parser.tables >= 1
+    words = " ".join(parser.cells)
+    assert "isostatic min pz_bar/sigma_y" in words and "no" in words
+    assert "src=\"figures/" not in text  # nothing read from disk when opened
