@@ -14,7 +14,10 @@ $(STAMP): pyproject.toml $(CONSTRAINTS)
 	$(BIN)/python -m pip install --quiet $(PIN) -e '.[test]'
 	touch $(STAMP)
 
-.PHONY: install lock test validate bench mutate paper paper-quick lint
+install-browser: $(STAMP)  ## the headless browser that renders report.html (about 530 MB)
+	$(BIN)/python -m pip install --quiet $(PIN) -e '.[test,browser]'
+
+.PHONY: install-browser install lock test validate bench mutate paper paper-quick lint
 install: $(STAMP)
 
 lock:  ## remake constraints.txt: the newest releases pyproject.toml allows, in a fresh venv

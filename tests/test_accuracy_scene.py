@@ -108,3 +108,43 @@ def test_an_uncalibrated_path_is_refused(calibration):
             "accuracy": {"target": 0.05}}
     with pytest.raises(SceneError, match=r"no calibration for a closed_die path"):
         Scene.model_validate(data)
+
+
+# -- the shipped calibration -------------------------------------------------------------------
+
+def shipped():
+    return json.loads(cal.CALIBRATION_FILE.read_text(encoding="utf-8"))
+
+
+def test_the_shipped_calibration_comes_from_a_convergence_study():
+    """It names the study's command, holds completed runs of at least two pairs over at least
+    four mesh levels of Q4/P0, each with an error and the reference uncertainty."""
+    entry = shipped()["paths"]["uniaxial"]
+    assert entry["ladder"].startswith("powdercompact convergence examples/scenes/uniaxial.toml")
+    done = [c for c in entry["candidates"] if c["status"] == "completed"]
+    assert {(c["element"], c["pressure"]) for c in done} >= {("Q4", "P0"), ("Q9", "P1")}
+    assert len({c["level"] for c in done if c["pressure"] == "P0"}) >= 4
+    assert all(c["error"] >= 0 and c["error_uncertainty"] >= 0 for c in done)
+    assert entry["reference"] and entry["points"]
+
+
+@pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
+def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
+    """The scene asks for 0.02 on the calibrated path and range; every quantity the study
+    reads from its history is within 0.02 (relative) of the calibration's Richardson
+    extrapolation."""
+    from powdercompact.runner import run_scene
+    from powdercompact.studies.convergence import quantities
+
+    entry = shipped()["paths"]["uniaxial"]
+    data = {"load": {"stage": [{"kind": "uniaxial", **entry["stop"]}]},
+            "accuracy": {"target": 0.02}}
+    sc = Scene.model_validate(data)
+    assert sc.accuracy.choice["estimated_error"] <= 0.02
+    h = run_scene(sc, tmp_path / "run")
+    got = quantities(h.columns, entry["points"])
+    worst = {}
+    for q, ref in entry["reference"].items():
+        worst[q] = abs(got[q] - ref["extrapolated"]) / abs(ref["extrapolated"])
+    print(sc.accuracy.choice, max(worst.values()))
+    assert max(worst.values()) <= 0.02, worst

@@ -119,3 +119,26 @@ def test_report_html_is_one_page_with_every_figure_embedded(tmp_path):
     words = " ".join(parser.cells)
     assert "isostatic min pz_bar/sigma_y" in words and "no" in words
     assert "src=\"figures/" not in text  # nothing read from disk when opened
+
+
+@pytest.mark.slow  # starts Chromium (Qt WebEngine): several seconds
+def test_report_html_renders_in_a_headless_browser_to_a_non_blank_png(tmp_path):
+    """The page opened from disk by Chromium (PyQt6-WebEngine, the ``browser`` extra; skipped
+    without it) renders text, a table and the embedded figure: the screenshot is not one
+    colour, and the figure's dark axes and lines cover well over 1 % of it (the page with no
+    image, only its text and table, has about 0.3 %: measured)."""
+    pytest.importorskip("PyQt6.QtWebEngineWidgets", reason="the browser extra is not installed")
+    import matplotlib.image as mpimg
+
+    from powdercompact.paper.report.screenshot import render_png
+
+    fig = F.fig6a_sphere(_uniaxial(), tmp_path / "figures" / "fig6a_sphere.png")
+    roles = {"uniaxial": _uniaxial()}
+    report = write_report(tmp_path / "report.md", validation_rows(roles, {}), [fig],
+                          {"mode": "full", "runs": []})
+    png = render_png(write_html(report), tmp_path / "report.png")
+    pixels = mpimg.imread(png)[..., :3]
+    dark = float((pixels.mean(axis=-1) < 0.5).mean())
+    print(f"{pixels.shape}, dark fraction {dark:.4f}, std {pixels.std():.3f}")
+    assert pixels.shape[:2] == (1600, 1200)
+    assert pixels.std() > 0.05 and dark > 0.01

@@ -399,6 +399,16 @@ def _json_default(v):
     return str(v)
 
 
+KNOB_LABEL = {"grading": "g", "max_increment": "cap", "tolerance": "tol"}
+
+
+def _short(r: dict) -> str:
+    """A point's label: its level, or the knob varied and its value."""
+    if r["role"] == "mesh":
+        return f"L{r['level']}"
+    return f"{KNOB_LABEL.get(r['role'], r['role'])} {r[r['role']]:g}"
+
+
 MARKERS = {"Q4/P0": "o", "Q9/P1": "s", "Q4/none": "^", "Q8/P1": "D", "T6/P0": "v"}
 
 
@@ -416,15 +426,15 @@ def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
     ax = fig.add_subplot()
     ok = [r for r in rows if r["status"] == "completed" and math.isfinite(r["error"])
           and r["error"] > 0 and math.isfinite(r["wall_time_s"])]
-    for pair in dict.fromkeys(r["pair"] for r in ok):
+    for i, pair in enumerate(dict.fromkeys(r["pair"] for r in ok)):
         for knob, face in ((True, "full"), (False, "none")):
             pts = [r for r in ok if r["pair"] == pair and (r["role"] == "mesh") == knob]
             if pts:
                 ax.plot([r["wall_time_s"] for r in pts], [r["error"] for r in pts],
-                        MARKERS.get(pair, "x"), fillstyle=face, ms=7, ls="none",
+                        MARKERS.get(pair, "x"), color=f"C{i}", fillstyle=face, ms=7, ls="none",
                         label=f"{pair}, {'mesh level' if knob else 'one knob varied'}")
-        for r in (r for r in ok if r["pair"] == pair and r["role"] == "mesh"):
-            ax.annotate(f"L{r['level']}", (r["wall_time_s"], r["error"]), fontsize=7,
+        for r in (r for r in ok if r["pair"] == pair):
+            ax.annotate(_short(r), (r["wall_time_s"], r["error"]), fontsize=7,
                         xytext=(4, 3), textcoords="offset points")
     front = sorted((r for r in ok if r["pareto"]), key=lambda r: r["wall_time_s"])
     if front:
