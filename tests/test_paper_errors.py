@@ -124,21 +124,21 @@ def test_report_html_is_one_page_with_every_figure_embedded(tmp_path):
 @pytest.mark.slow  # starts Chromium (Qt WebEngine): several seconds
 def test_report_html_renders_in_a_headless_browser_to_a_non_blank_png(tmp_path):
     """The page opened from disk by Chromium (PyQt6-WebEngine, the ``browser`` extra; skipped
-    without it) renders text, a table and the embedded figure: the screenshot is not one
-    colour, and the figure's dark axes and lines cover well over 1 % of it (the page with no
-    image, only its text and table, has about 0.3 %: measured)."""
+    without it), the whole page rendered: it is not one colour, and the embedded figure shows:
+    matplotlib's first line colour C0 (31, 119, 180), which no text or table of the page has,
+    covers part of it."""
     pytest.importorskip("PyQt6.QtWebEngineWidgets", reason="the browser extra is not installed")
     import matplotlib.image as mpimg
 
     from powdercompact.paper.report.screenshot import render_png
 
     fig = F.fig6a_sphere(_uniaxial(), tmp_path / "figures" / "fig6a_sphere.png")
-    roles = {"uniaxial": _uniaxial()}
-    report = write_report(tmp_path / "report.md", validation_rows(roles, {}), [fig],
-                          {"mode": "full", "runs": []})
+    report = write_report(tmp_path / "report.md", validation_rows({"uniaxial": _uniaxial()}, {}),
+                          [fig], {"mode": "full", "runs": []})
     png = render_png(write_html(report), tmp_path / "report.png")
     pixels = mpimg.imread(png)[..., :3]
-    dark = float((pixels.mean(axis=-1) < 0.5).mean())
-    print(f"{pixels.shape}, dark fraction {dark:.4f}, std {pixels.std():.3f}")
-    assert pixels.shape[:2] == (1600, 1200)
-    assert pixels.std() > 0.05 and dark > 0.01
+    c0 = np.all(np.abs(pixels - np.array([31, 119, 180]) / 255) < 0.08, axis=-1).mean()
+    print(f"{pixels.shape}, std {pixels.std():.3f}, C0 fraction {c0:.5f}")
+    assert pixels.shape[1] == 1200 and pixels.shape[0] > 1000
+    assert pixels.std() > 0.05
+    assert c0 > 1e-4

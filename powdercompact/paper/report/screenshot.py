@@ -27,9 +27,10 @@ def available() -> bool:
     return True
 
 
-def render_png(html_path, png_path, width: int = 1200, height: int = 1600,
+def render_png(html_path, png_path, width: int = 1200, height: int = 0,
                timeout: float = 120.0) -> Path:
-    """Load ``html_path`` from disk (no server) and save the rendered page as ``png_path``."""
+    """Load ``html_path`` from disk (no server) and save the rendered page as ``png_path``:
+    ``width`` pixels wide and ``height`` high (0: the whole page, up to 16000 pixels)."""
     if not available():
         raise BrowserUnavailable("rendering report.html needs PyQt6-WebEngine: pip install "
                                  "-e '.[browser]' (make install-browser)")
@@ -53,19 +54,23 @@ def _main(html: str, png: str, width: int, height: int) -> int:
 
     app = QApplication([sys.argv[0]])
     view = QWebEngineView()
-    view.resize(width, height)
+    view.resize(width, height or 1000)
     status = {"code": 1}
+
+    def grab():  # after a moment, for the images to be decoded and laid out
+        status["code"] = 0 if view.grab().save(png, "PNG") else 1
+        app.quit()
+
+    def sized(page_height):
+        if not height:
+            view.resize(width, min(int(page_height or 1000), 16000))
+        QTimer.singleShot(3000, grab)
 
     def loaded(ok: bool):
         if not ok:
             app.quit()
             return
-
-        def grab():  # after a moment, for the images to be decoded and laid out
-            status["code"] = 0 if view.grab().save(png, "PNG") else 1
-            app.quit()
-
-        QTimer.singleShot(1500, grab)
+        view.page().runJavaScript("document.documentElement.scrollHeight", sized)
 
     view.loadFinished.connect(loaded)
     view.load(QUrl.fromLocalFile(html))
