@@ -79,8 +79,9 @@ def choose(kind: str, target: float, fixed: dict | None = None, path=None) -> Ch
         raise CalibrationError(f"no calibration for a {kind} path; calibrated: "
                                f"{', '.join(sorted(paths)) or 'none'}")
     entry = paths[kind]
+    # a displacement-only element locks in plastic flow: shown by the study, never chosen
     cands = [c for c in entry["candidates"] if c.get("status") == "completed"
-             and all(c[k] == v for k, v in (fixed or {}).items())]
+             and c["pressure"] != "none" and all(c[k] == v for k, v in (fixed or {}).items())]
     if not cands:
         raise CalibrationError(f"no calibrated {kind} discretisation has "
                                + ", ".join(f"{k} = {v}" for k, v in (fixed or {}).items()))

@@ -108,3 +108,69 @@ def test_an_uncalibrated_path_is_refused(calibration):
             "accuracy": {"target": 0.05}}
     with pytest.raises(SceneError, match=r"no calibration for a closed_die path"):
         Scene.model_validate(data)
+
+
+# -- the shipped calibration -------------------------------------------------------------------
+
+def shipped():
+    return json.loads(cal.CALIBRATION_FILE.read_text(encoding="utf-8"))
+
+
+def test_the_shipped_calibration_comes_from_a_convergence_study():
+    """It names the study's command, holds completed runs of at least two pairs over at least
+    four mesh levels of Q4/P0, each with an error and the reference uncertainty."""
+    entry = shipped()["paths"]["uniaxial"]
+    assert entry["ladder"].startswith("powdercompact convergence examples/scenes/uniaxial.toml")
+    done = [c for c in entry["candidates"] if c["status"] == "completed"]
+    assert {(c["element"], c["pressure"]) for c in done} >= {("Q4", "P0"), ("Q9", "P1")}
+    assert len({c["level"] for c in done if c["pressure"] == "P0"}) >= 4
+    assert all(c["error"] >= 0 and c["error_uncertainty"] >= 0 for c in done)
+    assert entry["reference"] and entry["points"]
+
+
+# The shipped calibration (uniaxial to -Ez 0.3, Q4/P0 levels 1-4, Q9/P1 1-2) has no
+# discretisation estimated within 0.02 on today's core: the most accurate, Q4/P0 level 3, is at
+# 0.052 from the extrapolated values, whose own band is 0.154 (pz at -Ez 0.075 oscillates with
+# the node-by-node growth of the contact; docs/accuracy.md). The scene is refused with that
+# message; strict, so a calibration that meets 0.02 (the smooth contact of the new core) makes
+# this test pass and the mark must go.
+@pytest.mark.xfail(strict=True, raises=SceneError,
+                   reason="no calibrated uniaxial discretisation meets 0.02 on today's core")
+@pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
+def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
+    """The scene asks for 0.02 on the calibrated path and range; every quantity the study
+    reads from its history is within 0.02 (relative) of the calibration's Richardson
+    extrapolation."""
+    from powdercompact.runner import run_scene
+    from powdercompact.studies.convergence import quantities
+
+    entry = shipped()["paths"]["uniaxial"]
+    data = {"load": {"stage": [{"kind": "uniaxial", **entry["stop"]}]},
+            "accuracy": {"target": 0.02}}
+    sc = Scene.model_validate(data)
+    assert sc.accuracy.choice["estimated_error"] <= 0.02
+    h = run_scene(sc, tmp_path / "run")
+    got = quantities(h.columns, entry["points"])
+    worst = {}
+    for q, ref in entry["reference"].items():
+        worst[q] = abs(got[q] - ref["extrapolated"]) / abs(ref["extrapolated"])
+    print(sc.accuracy.choice, max(worst.values()))
+    assert max(worst.values()) <= 0.02, worst
+
+
+def test_the_shipped_calibration_refuses_002_naming_the_best():
+    """What the slow test above meets today, checked in the default run: the refusal names
+    Q4/P0 level 3 and its estimated error (0.0515 + 0.1539 = 0.205, the shipped calibration)."""
+    with pytest.raises(SceneError) as exc:
+        Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
+                              "accuracy": {"target": 0.02}})
+    msg = str(exc.value)
+    assert "no calibrated uniaxial discretisation meets 0.02" in msg
+    assert "Q4/P0 level 3" in msg and "estimated at 0.205" in msg
+
+
+def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
+    sc = Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
+                               "accuracy": {"target": 0.3}})
+    assert (sc.mesh.element, sc.mesh.pressure) == ("Q4", "P0")
+    assert sc.accuracy.choice["estimated_error"] <= 0.3

@@ -280,9 +280,13 @@ def _estimates(rows: list[dict]) -> list[dict]:
 
 
 def _reference(estimates: list[dict]) -> dict:
-    """Per quantity the estimate of smallest relative uncertainty (ties: the first pair)."""
+    """Per quantity the estimate of smallest relative uncertainty (ties: the first pair),
+    among the mixed pairs: a displacement-only element locks in plastic flow, and its values
+    converge, if at all, to something else (docs/theory.md), so it is a reference only where
+    the ladder has no mixed pair."""
+    mixed = [e for e in estimates if not e["pair"].endswith("/none")]
     ref = {}
-    for e in estimates:
+    for e in mixed or estimates:
         u = e["relative_uncertainty"]
         if not math.isfinite(u):
             continue
