@@ -129,8 +129,8 @@ def test_the_shipped_calibration_comes_from_a_convergence_study():
 
 
 # The shipped calibration (uniaxial to -Ez 0.3, Q4/P0 levels 1-4, Q9/P1 1-2) has no
-# discretisation estimated within 0.02 on today's core: the most accurate, Q4/P0 level 3, is at
-# 0.052 from the extrapolated values, whose own band is 0.154 (pz at -Ez 0.075 oscillates with
+# discretisation estimated within 0.02 on today's core: the most accurate, Q4/P0 level 4, is at
+# 0.033 from the extrapolated values, whose own band is 0.154 (pz at -Ez 0.075 oscillates with
 # the node-by-node growth of the contact; docs/accuracy.md). The scene is refused with that
 # message; strict, so a calibration that meets 0.02 (the smooth contact of the new core) makes
 # this test pass and the mark must go.
@@ -160,13 +160,13 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
     """What the slow test above meets today, checked in the default run: the refusal names
-    Q4/P0 level 3 and its estimated error (0.0515 + 0.1539 = 0.205, the shipped calibration)."""
+    Q4/P0 level 4 and its estimated error (0.0328 + 0.1539 = 0.187, the shipped calibration)."""
     with pytest.raises(SceneError) as exc:
         Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
                               "accuracy": {"target": 0.02}})
     msg = str(exc.value)
     assert "no calibrated uniaxial discretisation meets 0.02" in msg
-    assert "Q4/P0 level 3" in msg and "estimated at 0.205" in msg
+    assert "Q4/P0 level 4" in msg and "estimated at 0.187" in msg
 
 
 def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():

@@ -295,9 +295,15 @@ def _reference(estimates: list[dict]) -> dict:
     return ref
 
 
+# Where a quantity falls, not a magnitude: its relative error is in the table, not in a run's
+# ``error`` (the strain of a flat minimum moves far for a small change of the curve).
+LOCATIONS = ("Ez_at_pz_min",)
+
+
 def _errors(rows: list[dict], reference: dict) -> None:
-    """Each run's relative error per quantity and the largest (``error``), with the largest
-    relative uncertainty of the references it was measured against (``error_uncertainty``)."""
+    """Each run's relative error per quantity and the largest over the magnitudes (``error``),
+    with the largest relative uncertainty of the references it was measured against
+    (``error_uncertainty``)."""
     for r in rows:
         errs, unc = {}, []
         for q, v in r["quantities"].items():
@@ -305,9 +311,11 @@ def _errors(rows: list[dict], reference: dict) -> None:
             if ref is None or not math.isfinite(v) or ref["extrapolated"] == 0:
                 continue
             errs[q] = abs(v - ref["extrapolated"]) / abs(ref["extrapolated"])
-            unc.append(ref["relative_uncertainty"])
+            if q not in LOCATIONS:
+                unc.append(ref["relative_uncertainty"])
         r["errors"] = errs
-        r["error"] = max(errs.values()) if errs else math.nan
+        sizes = [e for q, e in errs.items() if q not in LOCATIONS]
+        r["error"] = max(sizes) if sizes else math.nan
         r["error_uncertainty"] = max(unc) if unc else math.nan
 
 
