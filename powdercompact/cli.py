@@ -437,6 +437,17 @@ COMMANDS = {"run": cmd_run, "check": cmd_check, "models": cmd_models, "render": 
             "paper": cmd_paper}
 
 
+def _accuracy_note(scene: Scene) -> str:
+    """What an [accuracy] target chose, beside the mesh line of ``check``."""
+    acc = scene.accuracy
+    if acc is None or not acc.choice:
+        return ""
+    c = acc.choice
+    return (f" (chosen for [accuracy] target {acc.target:g}: estimated error "
+            f"{c['estimated_error']:.3g}, step cap {c['chosen_max_increment']:g}, tolerance "
+            f"{c['chosen_tolerance']:g})")
+
+
 def summary(scene: Scene) -> list[str]:
     """A few lines that say what the scene will run, as ``check`` prints them."""
     g, m, mat, st, out = scene.geometry, scene.mesh, scene.material, scene.stepping, scene.output
@@ -456,7 +467,7 @@ def summary(scene: Scene) -> list[str]:
         f"scene      {scene.scene.name}" + (f": {scene.scene.description}"
                                           if scene.scene.description else ""),
         f"geometry   {g.kind}, {g.section}, R0 = {g.radius:g}{shape}",
-        f"mesh       {m.element}/{m.pressure}, {mesh}",
+        f"mesh       {m.element}/{m.pressure}, {mesh}" + _accuracy_note(scene),
         f"material   {mat.model}: E = {mat.E:g}, nu = {mat.nu:g}, sigma_y = {mat.sigma_y:g}, "
         f"hardening = {mat.hardening:g}",
         f"kinematics {scene.kinematics.strain} strain",

@@ -174,3 +174,15 @@ def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
                                "accuracy": {"target": 0.3}})
     assert (sc.mesh.element, sc.mesh.pressure) == ("Q4", "P0")
     assert sc.accuracy.choice["estimated_error"] <= 0.3
+
+
+def test_check_says_what_the_accuracy_chose(tmp_path, capsys):
+    from powdercompact.cli import main
+
+    path = tmp_path / "acc.toml"
+    path.write_text('[accuracy]\ntarget = 0.3\n[[load.stage]]\nkind = "uniaxial"\n'
+                    'to_Ez = -0.3\n')
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "mesh       Q4/P0, level 2, grading 4 (chosen for [accuracy] target 0.3: " \
+           "estimated error 0.279" in out
