@@ -25,6 +25,7 @@ from powdercompact.runner.build import build_model, build_stage, solver_options
 from powdercompact.runner.history import History
 from powdercompact.runner.preflight import prepare
 from powdercompact.runner.report import (
+    reset_peak_memory,
     run_info,
     stage_label,
     stage_span,
@@ -132,10 +133,13 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
                 warnings=()) -> History:
 
     t0 = time.perf_counter()
+    reset_peak_memory()
     scene_dict = scene.to_dict()
     digest = model_digest(model, scene_dict)
     columns = history_columns(scene.walls(), scene.geometry.section)
     extra = {"history_columns": list(columns), "stages": [], "warnings": list(warnings)}
+    if scene.accuracy is not None:  # what the calibration chose for the asked accuracy
+        extra["accuracy"] = {"target": scene.accuracy.target, **scene.accuracy.choice}
     if checkpoint is not None:
         extra["resumed_from"] = str(checkpoint.path) if checkpoint.path else "checkpoint"
     newton, stepping = solver_options(scene, model)

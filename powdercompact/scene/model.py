@@ -8,6 +8,7 @@ from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_va
 
 from powdercompact.loadpaths.paths import LOADPATHS
 from powdercompact.materials import MATERIALS
+from powdercompact.scene.accuracy import Accuracy, accuracy_problems
 from powdercompact.scene.base import _given, _Table
 from powdercompact.scene.errors import SceneError, _nested, describe
 from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
@@ -33,6 +34,7 @@ class Scene(_Table):
     scene: SceneInfo = Field(default_factory=SceneInfo)
     geometry: Geometry = Field(default_factory=Geometry)
     mesh: MeshSpec = Field(default_factory=MeshSpec)
+    accuracy: Accuracy | None = None
     material: MaterialSpec = Field(default_factory=MaterialSpec)
     kinematics: Kinematics = Field(default_factory=Kinematics)
     walls_table: Walls = Field(default_factory=Walls, alias="walls")
@@ -73,8 +75,9 @@ class Scene(_Table):
     def _across_tables(self, info: ValidationInfo) -> Scene:
         if self.scene.name is None:
             self.scene.name = (info.context or {}).get("stem") or "scene"
-        problems = (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
-                    + self._frame_problems())
+        problems = accuracy_problems(self)
+        problems += (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
+                     + self._frame_problems())
         if problems:
             raise ValueError("\n".join(problems))
         return self
