@@ -368,6 +368,7 @@ def _numbers(text: str, option: str) -> tuple:
 
 
 def _ladder(args: argparse.Namespace):
+    # lazy: the study stack loads only for the convergence command
     from powdercompact.studies.convergence import LEVELS, Ladder
 
     pairs = tuple(tuple(p.strip().split("/")) for p in args.pairs.split(",") if p.strip())
@@ -402,6 +403,7 @@ def cmd_convergence(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {args.out} exists and is not a directory")
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+    # lazy: the study stack loads only for the convergence command
     from powdercompact.studies.convergence import convergence
 
     if not args.quiet:
@@ -426,6 +428,7 @@ def cmd_convergence(args: argparse.Namespace) -> int:
     for path in result.files:
         print(path)
     if args.calibrate is not None:
+        # lazy: only for --calibrate
         import json
 
         from powdercompact.studies.calibration import update_calibration

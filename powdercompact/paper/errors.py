@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from powdercompact.calibration import KNOBS, calibration
+from powdercompact.paper.columns import columns
 
 PSI_PATH = {1.25: "isostatic", 1.5: "closed_die"}
 # columns that are the control (the driven walls' positions): no discretisation error
@@ -94,8 +95,6 @@ def band(history, column: str, y) -> np.ndarray | None:
 def scaled(history, sign: float):
     """The history's columns with every estimated column moved by ``sign`` times its error
     (the ends of the band, for the report's verdicts); None without an estimate."""
-    from powdercompact.paper.figures.common import columns
-
     c, scene = columns(history), scene_of(history)
     e = estimate(scene)
     if c is None or e is None:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import inspect
+import resource
+import sys
 import time
 
 from powdercompact.io.runinfo import write_run_json
@@ -76,8 +78,6 @@ def peak_memory_mib() -> float | None:
     except OSError:
         pass
     try:
-        import resource
-        import sys
 
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         return rss / 2**20 if sys.platform == "darwin" else rss / 1024.0

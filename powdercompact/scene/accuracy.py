@@ -13,7 +13,9 @@ from typing import Any
 
 from pydantic import Field
 
-from powdercompact.scene.base import _Table
+from powdercompact.calibration import CalibrationError, choose
+from powdercompact.scene.base import _given, _Table
+from powdercompact.scene.geometry import MeshSpec
 
 
 class Accuracy(_Table):
@@ -23,10 +25,6 @@ class Accuracy(_Table):
 
 def accuracy_problems(scene) -> list[str]:
     """Resolve ``scene.accuracy`` into [mesh] and [stepping]; the problems, one a line."""
-    from powdercompact.calibration import CalibrationError, choose
-    from powdercompact.scene.base import _given
-    from powdercompact.scene.geometry import MeshSpec
-
     acc = scene.accuracy
     if acc is None:
         return []

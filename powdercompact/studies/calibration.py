@@ -13,7 +13,10 @@ import json
 from datetime import UTC, datetime
 from pathlib import Path
 
+import powdercompact
 from powdercompact.calibration import KNOBS
+from powdercompact.io.atomic import atomic_open
+from powdercompact.studies.convergence import _finite
 
 
 def path_kind(scene: dict) -> str:
@@ -40,8 +43,6 @@ def column_errors(run: dict, reference: dict) -> dict:
 
 def calibration_entry(record: dict, description: str) -> dict:
     """The entry of one study (its convergence.json ``record``)."""
-    import powdercompact
-
     cands = [{**{k: r[k] for k in KNOBS}, "status": r["status"], "role": r["role"],
               "error": r["error"], "error_uncertainty": r["error_uncertainty"],
               "column_errors": column_errors(r, record["reference"]),
@@ -58,8 +59,6 @@ def calibration_entry(record: dict, description: str) -> dict:
 
 def update_calibration(path, record: dict, description: str) -> Path:
     """Write the entry of ``record``'s load path into the calibration file ``path``."""
-    from powdercompact.io.atomic import atomic_open
-    from powdercompact.studies.convergence import _finite
 
     path = Path(path)
     data = json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}

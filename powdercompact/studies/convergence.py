@@ -35,10 +35,20 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.io.atomic import atomic_open, atomic_path
 from powdercompact.scene import Scene, SceneError
 from powdercompact.studies.minimum import pz_minimum
 from powdercompact.studies.richardson import Estimate, richardson
-from powdercompact.studies.sweeps import SweepError, markdown_table, set_key, value_at, write_table
+from powdercompact.studies.runs import RunSpec, run_many
+from powdercompact.studies.sweeps import (
+    SweepError,
+    _cells,
+    _run_json,
+    markdown_table,
+    set_key,
+    value_at,
+    write_table,
+)
 
 PAIRS = (("Q4", "P0"), ("Q9", "P1"), ("Q4", "none"))
 LEVELS = {"Q4/P0": (1, 2, 3, 4), "Q9/P1": (0, 1, 2, 3), "Q4/none": (1, 2, 3)}
@@ -226,8 +236,6 @@ def convergence(scene, out, *, ladder: Ladder | None = None, points: dict | None
     :func:`default_points`); ``overrides`` {dotted key: value}: set in the scene first (a
     shorter strain, another material). The rest are run_many's.
     """
-    from powdercompact.studies.runs import RunSpec, run_many
-
     base, runs = plan(scene, ladder, overrides)
     points = points or default_points(base)
     out = Path(out)
@@ -244,8 +252,6 @@ def convergence(scene, out, *, ladder: Ladder | None = None, points: dict | None
 
 
 def _row(d: Discretisation, role: str, h, points: dict) -> dict:
-    from powdercompact.studies.sweeps import _cells, _run_json
-
     info = _run_json(h) or h.info
     counters = info.get("counters", {})
     sc = info.get("scene")
@@ -364,8 +370,6 @@ def estimates_table(estimates: list[dict], reference: dict) -> dict[str, list]:
 
 
 def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[Path]:
-    from powdercompact.io.atomic import atomic_open
-
     out.mkdir(parents=True, exist_ok=True)
     runs_t, est_t = runs_table(rows), estimates_table(estimates, reference)
     files = [write_table(runs_t, out / FILES["runs"]), write_table(est_t, out / FILES["estimates"])]
@@ -427,12 +431,12 @@ MARKERS = {"Q4/P0": "o", "Q9/P1": "s", "Q4/none": "^", "Q8/P1": "D", "T6/P0": "v
 def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
     """Error against wall time, log-log: one marker per pair (filled: mesh ladder, open: a knob
     varied), the Pareto front joined, the default discretisation ringed."""
+    # lazy: matplotlib loads only when a plot is drawn
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    from powdercompact.io.atomic import atomic_path
 
     fig = Figure(figsize=(7.0, 5.0), dpi=130)
     ax = fig.add_subplot()

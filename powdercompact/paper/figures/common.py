@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.paper.columns import columns as columns
+from powdercompact.paper.errors import band
 from powdercompact.unitcell import mean_and_deviatoric
 
 SIGNED_NOTE = "FE stresses negated: compression negative, as eqs. 15-16"
@@ -69,8 +71,6 @@ class Curve:
 
 def fe_curve(label: str, history, column: str, x, y=None, style=None) -> Curve:
     """An FE curve of ``column`` with its error band (none without an estimate)."""
-    from powdercompact.paper.errors import band
-
     c = columns(history)
     y = c[column] if y is None else y
     return Curve(label, x, y, dict(style or {}), band=band(history, column, y))
@@ -103,16 +103,6 @@ class SurfaceData:
 
 
 # -- adapting inputs -----------------------------------------------------------------------------
-
-def columns(history) -> dict[str, np.ndarray] | None:
-    """The column arrays of a History, a dict of arrays, or None (no such run / no rows)."""
-    if history is None:
-        return None
-    cols = getattr(history, "columns", history)
-    if not cols or len(next(iter(cols.values()))) == 0:
-        return None
-    return {k: np.asarray(v, dtype=float) for k, v in cols.items()}
-
 
 def signed(values) -> np.ndarray:
     """History stresses (compression positive) in the comparators' convention: negated."""

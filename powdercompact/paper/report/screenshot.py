@@ -21,6 +21,7 @@ class BrowserUnavailable(RuntimeError):
 
 def available() -> bool:
     try:
+        # lazy: PyQt6-WebEngine is the optional 'browser' extra
         import PyQt6.QtWebEngineWidgets  # noqa: F401
     except ImportError:
         return False
@@ -48,6 +49,7 @@ def render_png(html_path, png_path, width: int = 1200, height: int = 0,
 
 
 def _main(html: str, png: str, width: int, height: int) -> int:
+    # lazy: PyQt6-WebEngine is the optional 'browser' extra
     from PyQt6.QtCore import QTimer, QUrl
     from PyQt6.QtWebEngineWidgets import QWebEngineView
     from PyQt6.QtWidgets import QApplication
