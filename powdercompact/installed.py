@@ -16,7 +16,7 @@ from powdercompact.registry import Registry
 EXTENSION_POINTS: tuple[tuple[str, Registry, str], ...] = (
     ("materials", MATERIALS, "[material] model"),
     ("load paths", LOADPATHS, "[[load.stage]] kind"),
-    ("walls", WALLS, "wall shape"),
+    ("walls", WALLS, "[walls.top] shape"),
     ("comparators", MODELS, "powdercompact models"),
 )
 

@@ -16,10 +16,9 @@ import numpy as np
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.contact import flat_wall
 from powdercompact.solver.constraints import Constraints
-from powdercompact.unitcell import cell_volume, measures, particle_volume
+from powdercompact.unitcell import INWARD, cell_volume, measures, particle_volume
 
 WALL_NORMALS = {"top": "z", "lateral": "r"}
-INWARD = {"top": (0.0, -1.0), "lateral": (-1.0, 0.0)}  # each wall's normal into the particle
 # the strain each wall's position stands for (H = R0 e^Ez, R = R0 e^Er): (name, component of
 # the path direction (dEr, dEz))
 WALL_STRAINS = {"top": ("Ez", 1), "lateral": ("Er", 0)}

@@ -11,6 +11,8 @@ import math
 import numpy as np
 
 SECTIONS = ("axisymmetric", "plane_strain")
+# the unit cell's walls: top at z = H, lateral at r = R, each with its normal into the particle
+INWARD = {"top": (0.0, -1.0), "lateral": (-1.0, 0.0)}
 # The history columns each of the unit cell's walls adds, per section (docs/scene.md).
 WALL_COLUMNS = {
     "top": {"axisymmetric": ("delta_z_R0", "a_R0", "pz_sy", "Az_A0"),

@@ -156,7 +156,8 @@ def test_check_lists_what_is_installed(capsys):
         assert f"\n{heading} (" in "\n" + out
     assert "  proportional  powdercompact  [psi_pi]" in out
     assert "  j2       powdercompact  [E=1000.0, nu=0.3, sigma_y=1.0, hardening=0.0]" in out
-    assert "  flat  powdercompact" in out and "  helle   powdercompact" in out
+    assert "  plane     powdercompact  The plane" in out and "  helle   powdercompact" in out
+    assert "  sphere    powdercompact  [radius]" in out  # a wall's declared [walls.top] keys
 
 
 def test_the_runner_has_no_table_of_its_own():

@@ -14,8 +14,9 @@ from abc import ABC, abstractmethod
 from typing import ClassVar
 
 import numpy as np
+from pydantic import Field
 
-from powdercompact.registry import Registry
+from powdercompact.registry import Declares, NoParameters, Parameters, Registry
 
 AXIS_TOL = 1e-14  # a normal within this of an axis is that axis (no rotated frame needed)
 
@@ -28,7 +29,7 @@ def _unit(v, what: str, label: str) -> np.ndarray:
     return v / norm
 
 
-class ContactWall(ABC):
+class ContactWall(Declares, ABC):
     """A rigid surface acting on candidate surface nodes (the body lies on the side g > 0).
 
     gap(x): signed distance of the points x (n, 2) from the wall, >= 0 open;
@@ -36,10 +37,14 @@ class ContactWall(ABC):
     body, so the wall pushes an active node with a force lambda n, lambda >= 0;
     dgap_dposition(x): dg/ds at fixed x, how a unit move of the wall opens the gap;
     curved: whether n depends on x (the hold is then re-linearised in every Newton iteration).
+    ``Parameters`` declares the keys of a scene's [walls.top] table besides ``shape`` (a
+    sphere's radius), passed to :meth:`facing`; ``sections`` the sections the shape exists in.
     """
 
     name: ClassVar[str]
     curved: ClassVar[bool] = False
+    Parameters: ClassVar[type[Parameters]] = NoParameters
+    sections: ClassVar[tuple[str, ...]] = ("axisymmetric", "plane_strain")
 
     def __init__(self, label: str, candidates: np.ndarray, position: float,
                  direction=(0.0, 1.0)):
@@ -94,9 +99,10 @@ class ContactWall(ABC):
 
     def check_section(self, section: str) -> None:
         """Refuse a section the shape does not exist in (a sphere needs axisymmetry)."""
-        if section not in ("axisymmetric", "plane_strain"):
-            raise ValueError(f"wall {self.label!r}: unknown section {section!r}; allowed: "
-                             "axisymmetric, plane_strain")
+        if section not in self.sections:
+            raise ValueError(f"wall {self.label!r}: a {self.name} needs section = "
+                             f"{' or '.join(map(repr, self.sections))}, the scene's is "
+                             f"{section!r}")
 
     def describe(self) -> str:
         return f"{self.name} wall {self.label!r} at {self.position:.6g}"
@@ -165,12 +171,19 @@ def flat_wall(label, candidates, position, normal="z") -> PlaneWall:
     return PlaneWall(label, candidates, position, (-1.0, 0.0) if normal == "r" else (0.0, -1.0))
 
 
+class CircleParameters(Parameters):
+    """The keys of a sphere or cylinder wall in a scene."""
+
+    radius: float = Field(gt=0, le=1e6, description="radius of the sphere or cylinder, length")
+
+
 class CircleWall(ContactWall):
     """A rigid disk of ``radius`` centred at origin + s d, the body outside it:
     g = |x - c| - radius, n = (x - c) / |x - c| (a curved wall, re-linearised per iteration)."""
 
     curved = True
     section: ClassVar[str]
+    Parameters = CircleParameters
 
     def __init__(self, label, candidates, position, radius, origin=(0.0, 0.0),
                  direction=(0.0, 1.0)):
@@ -220,9 +233,7 @@ class CircleWall(ContactWall):
     def check_section(self, section: str, axis_r: float = 0.0) -> None:
         """A sphere lives in axisymmetry, centred on the axis and moving along it; a cylinder
         in plane strain."""
-        if section != self.section:
-            raise ValueError(f"wall {self.label!r}: a {self.name} needs section = "
-                             f"{self.section!r}, the scene's is {section!r}")
+        super().check_section(section)
         if section == "axisymmetric" and (abs(self.origin[0] - axis_r) > 0
                                           or abs(self.direction[0]) > 0):
             raise ValueError(f"wall {self.label!r}: an axisymmetric sphere must be centred on "
@@ -235,6 +246,7 @@ class SphereWall(CircleWall):
 
     name = "sphere"
     section = "axisymmetric"
+    sections = (section,)
 
 
 class CylinderWall(CircleWall):
@@ -242,6 +254,7 @@ class CylinderWall(CircleWall):
 
     name = "cylinder"
     section = "plane_strain"
+    sections = (section,)
 
 
 WALLS = Registry("powdercompact.walls", ContactWall)

@@ -103,11 +103,13 @@ def build_material(scene):
 
 
 def build_model(scene):
-    """The UnitCellModel of a scene: mesh, material, section, strain, pressure and walls."""
+    """The UnitCellModel of a scene: mesh, material, section, strain, pressure, walls and the
+    shape of each wall given a [walls.<label>] table (the registered class and its keys)."""
 
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                          section=scene.geometry.section, strain=scene.kinematics.strain,
-                         pressure=scene.mesh.pressure, walls=scene.walls())
+                         pressure=scene.mesh.pressure, walls=scene.walls(),
+                         shapes=scene.wall_shapes())
 
 
 def build_stage(stage):

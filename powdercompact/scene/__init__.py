@@ -24,15 +24,17 @@ from powdercompact.scene.geometry import (
     MeshSpec,
 )
 from powdercompact.scene.loading import load_scene
-from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
+from powdercompact.scene.material import Kinematics, MaterialSpec
 from powdercompact.scene.model import Scene, SceneInfo, keys_by_table
 from powdercompact.scene.output import VTK_FIELDS, Output
 from powdercompact.scene.stages import Load, Stage
 from powdercompact.scene.stepping import Stepping
+from powdercompact.scene.walls import Walls, WallShape
 
 __all__ = [
     "DEFAULT_PRESSURE", "ELEMENT_PRESSURE", "INITIAL_DENSITY", "MESH_KEYS_USED", "MIXED_PAIRS",
     "STOP_KEYS", "VTK_FIELDS", "Geometry", "Kinematics", "Load", "MaterialSpec", "MeshSpec",
-    "Output", "Scene", "SceneError", "SceneInfo", "Stage", "Stepping", "Walls", "describe",
+    "Output", "Scene", "SceneError", "SceneInfo", "Stage", "Stepping", "WallShape", "Walls",
+    "describe",
     "keys_by_table", "load_scene",
 ]

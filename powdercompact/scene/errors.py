@@ -69,6 +69,13 @@ def _where(loc: tuple) -> tuple[str, str]:
     if parts[:1] == ["stage"] and len(parts) > 1 and isinstance(parts[1], int):
         table += f".stage {parts[1] + 1}"
         parts = parts[2:]
+    if table == "walls" and len(parts) > 1 and parts[1] in ("none", "bool", "table"):
+        # a wall is true/false or a [walls.<label>] table (scene/walls.py tags the branch)
+        if parts[1] == "table":
+            table += f".{parts[0]}"
+            parts = parts[2:]
+        else:
+            parts = parts[:1]
     return f"[{table}]", _key(parts)
 
 

@@ -1,4 +1,4 @@
-"""The [material], [kinematics] and [walls] tables."""
+"""The [material] and [kinematics] tables."""
 
 from __future__ import annotations
 
@@ -31,9 +31,4 @@ class MaterialSpec(DeclaredTable):
 
 class Kinematics(_Table):
     strain: Literal["finite", "small"] = "finite"
-
-
-class Walls(_Table):
-    top: bool | None = None
-    lateral: bool | None = None
 

@@ -6,17 +6,19 @@ from typing import Any
 
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
 
+from powdercompact.contact import WALLS
 from powdercompact.loadpaths.paths import LOADPATHS
 from powdercompact.materials import MATERIALS
 from powdercompact.scene.base import _given, _Table
 from powdercompact.scene.errors import SceneError, _nested, describe
 from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
-from powdercompact.scene.material import Kinematics, MaterialSpec, Walls
+from powdercompact.scene.material import Kinematics, MaterialSpec
 from powdercompact.scene.output import Output
 from powdercompact.scene.plugins import owners
 from powdercompact.scene.stages import Load, Stage
 from powdercompact.scene.stepping import Stepping
 from powdercompact.scene.targets import target_problems
+from powdercompact.scene.walls import Walls
 from powdercompact.unitcell import FULL_DENSITY, density_at
 
 WITHOUT = {"top": "Sz = 0", "lateral": "Sr = 0"}  # what a path without the wall leaves free
@@ -59,7 +61,13 @@ class Scene(_Table):
 
     def walls(self) -> tuple[str, ...]:
         """The walls this scene has: a subset of ("top", "lateral"), in that order."""
-        return tuple(w for w in ("top", "lateral") if getattr(self.walls_table, w))
+        return tuple(w for w in ("top", "lateral") if getattr(self.walls_table, w) is not False)
+
+    def wall_shapes(self) -> dict[str, tuple[type, dict[str, Any]]]:
+        """{label: (wall class, parameters)} of every wall given a [walls.<label>] table: the
+        ``shapes=`` of UnitCellModel (a wall not named is the unit cell's plane)."""
+        return {w: (t.wall_class, t.parameters.model_dump()) for w in ("top", "lateral")
+                if (t := self.walls_table.shape(w)) is not None}
 
     def to_dict(self) -> dict[str, Any]:
         """The scene as run, every default filled in (for run.json); loads back unchanged."""
@@ -93,7 +101,16 @@ class Scene(_Table):
         problems = []
         for wall in ("top", "lateral"):
             users = [(n, p) for n, p in enumerate(paths, 1) if wall in p.walls]
-            given = getattr(self.walls_table, wall)
+            shape = self.walls_table.shape(wall)
+            given = True if shape is not None else getattr(self.walls_table, wall)
+            if shape is not None and not users:
+                kinds = sorted({p.name for p in paths if not p.force_controlled})
+                problems.append(f'[walls.{wall}] shape = "{shape.shape}": no stage has a {wall} '
+                                f"wall ({', '.join(kinds) or 'unload only'}: {WITHOUT[wall]})")
+                given = None
+            elif shape is not None:
+                problems += self._shape_problems(wall, shape)
+                continue
             if given is False and users:
                 n, p = users[0]
                 verb = "holds" if p.holds(wall) else "drives"
@@ -106,6 +123,15 @@ class Scene(_Table):
                     else f"no stage has a {wall} wall ({', '.join(kinds) or 'unload only'})"))
             setattr(self.walls_table, wall, bool(users))
         return problems
+
+    def _shape_problems(self, wall: str, shape) -> list[str]:
+        """A shape placed where the unit cell's wall would be, in the scene's section: refused
+        by name where it does not exist (a sphere in plane strain, or as the lateral wall)."""
+        try:
+            shape.placed(wall, self.geometry.radius).check_section(self.geometry.section)
+        except (TypeError, ValueError) as exc:
+            return [f'[walls.{wall}] shape = "{shape.shape}": {exc}']
+        return []
 
     def _stage_problems(self) -> list[str]:
         """Order of stages and reachability of their targets, before any work (the exact
@@ -132,7 +158,8 @@ class Scene(_Table):
 
 def keys_by_table() -> dict[str, list[str]]:
     """Every key a scene may hold, by TOML table path ("" the root): the tables' own fields
-    and, for [material] and [[load.stage]], the keys the installed classes declare."""
+    and, for [material], [[load.stage]] and [walls.top] / [walls.lateral], the keys the
+    installed classes declare."""
     out: dict[str, list[str]] = {}
 
     def walk(path: str, model: type[BaseModel]) -> None:
@@ -143,6 +170,7 @@ def keys_by_table() -> dict[str, list[str]]:
                 walk(f"{path}.{f.alias or n}".lstrip("."), inner)
 
     walk("", Scene)
-    for table, registry in (("material", MATERIALS), ("load.stage", LOADPATHS)):
+    for table, registry in (("material", MATERIALS), ("load.stage", LOADPATHS),
+                            ("walls.top", WALLS), ("walls.lateral", WALLS)):
         out[table] += [k for k in owners(registry, "") if k not in out[table]]
     return out

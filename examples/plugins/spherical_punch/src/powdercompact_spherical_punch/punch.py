@@ -9,8 +9,16 @@ Mechanics, section 4.2, for what such a punch does on an elastic half-space).
 from __future__ import annotations
 
 import numpy as np
+from pydantic import Field
 
 from powdercompact.contact import ContactWall
+from powdercompact.registry import Parameters
+
+
+class PunchParameters(Parameters):
+    """The keys of a scene's [walls.top] table with shape = "spherical_punch"."""
+
+    radius: float = Field(gt=0, description="radius of the punch, length")
 
 
 class SphericalPunch(ContactWall):
@@ -18,6 +26,8 @@ class SphericalPunch(ContactWall):
 
     name = "spherical_punch"
     curved = True
+    Parameters = PunchParameters  # what a scene may say about it (validated, field-named errors)
+    sections = ("axisymmetric",)  # a scene in plane strain is refused before any work
 
     def __init__(self, label, candidates, position, radius):
         super().__init__(label, candidates, position, direction=(0.0, 1.0))

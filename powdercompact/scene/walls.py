@@ -1,0 +1,61 @@
+"""The [walls] table: which unit-cell walls a scene has, and the shape of each.
+
+``[walls] top = true`` (or false) says whether the top wall is there, as the load path implies;
+``[walls.top] shape = "sphere"`` puts a registered wall shape (``WALLS``, a plugin's as much as
+a built-in) where the unit cell's plane would be, its other keys the ones the shape declares.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Discriminator, Field, Tag
+
+from powdercompact.contact import WALLS, ContactWall
+from powdercompact.scene.base import _Table
+from powdercompact.scene.plugins import DeclaredTable
+from powdercompact.unitcell import INWARD
+
+
+class WallShape(DeclaredTable):
+    """[walls.top] / [walls.lateral]: ``shape`` names a registered wall (default the plane);
+    its other keys are the ones that shape declares (a sphere's ``radius``)."""
+
+    registry = WALLS
+    selector = "shape"
+    shape: str = Field("plane", min_length=1, max_length=200)
+
+    @property
+    def wall_class(self) -> type[ContactWall]:
+        return self.registered_class
+
+    def placed(self, label: str, position: float) -> ContactWall:
+        """The wall placed as the unit cell places it (ContactWall.facing), on no nodes: how
+        the scene checks a shape fits the wall and section before any mesh exists."""
+        return self.wall_class.facing(label, np.empty(0, dtype=np.int64), position,
+                                      INWARD[label], **self.parameters.model_dump())
+
+
+def _which(value: Any) -> str:
+    if value is None:
+        return "none"
+    return "table" if isinstance(value, dict | WallShape) else "bool"
+
+
+# a wall is true / false, or a table naming its shape; the tags name the branch in errors
+WallEntry = Annotated[
+    Annotated[None, Tag("none")] | Annotated[bool, Tag("bool")]
+    | Annotated[WallShape, Tag("table")],
+    Discriminator(_which),
+]
+
+
+class Walls(_Table):
+    top: WallEntry = None
+    lateral: WallEntry = None
+
+    def shape(self, label: str) -> WallShape | None:
+        """The [walls.<label>] table, if the scene gives one."""
+        value = getattr(self, label)
+        return value if isinstance(value, WallShape) else None

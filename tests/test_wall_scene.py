@@ -1,0 +1,205 @@
+"""Walls from a scene: ``[walls.top] shape = "sphere"`` replaces the unit cell's top plane by a
+registered wall shape, validated like [material] and [[load.stage]] (scene/walls.py).
+
+Checked: the CLI run of such a scene gives the same history as the Python route
+(UnitCellModel(shapes=...)) to 1e-12; the example spherical_punch package, found through its
+entry point, gives the built-in sphere's history from a scene to 1e-12; a bad wall parameter,
+an unknown shape, a shape that does not exist in the scene's section and a second class under a
+wall's name are refused with the built-ins' messages.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from powdercompact.cli import main
+from powdercompact.contact import WALLS, PlaneWall, SphereWall
+from powdercompact.model import UnitCellModel
+from powdercompact.registry import DuplicateNameError
+from powdercompact.runner import run_scene
+from powdercompact.runner.build import build_material, build_mesh
+from powdercompact.runner.history import load_history
+from powdercompact.runner.preflight import Prepared
+from powdercompact.scene import Scene, SceneError
+
+PUNCH = Path(__file__).parents[1] / "examples" / "plugins" / "spherical_punch"
+
+# an elastic sphere (level 1, small cells at the pole) pressed by a rigid sphere of half its
+# radius, small strain: 10 increments, about 0.3 s
+SCENE = """\
+[geometry]
+kind = "sphere"
+
+[mesh]
+level = 1
+grading = 8.0
+
+[material]
+model = "elastic"
+
+[kinematics]
+strain = "small"
+
+[walls.top]
+shape = "{shape}"
+radius = 0.5
+
+[[load.stage]]
+kind = "uniaxial"
+to_Ez = -5e-3
+
+[stepping]
+initial_increment = 5e-4
+max_increment = 5e-4
+"""
+
+
+def _scene_dict(**walls) -> dict:
+    data = tomllib.loads(SCENE.format(shape="sphere"))
+    del data["walls"]
+    return data | ({"walls": walls} if walls else {})
+
+
+def problems(data: dict) -> list[str]:
+    with pytest.raises(SceneError) as err:
+        Scene.model_validate(data)
+    return err.value.problems
+
+
+def _columns(history) -> dict[str, np.ndarray]:
+    return {k: np.asarray(v, dtype=float) for k, v in history.columns.items()}
+
+
+def assert_same_history(a, b) -> None:
+    assert list(a.columns) == list(b.columns)
+    for key in a.columns:
+        np.testing.assert_allclose(_columns(a)[key], _columns(b)[key], rtol=1e-12, atol=1e-300,
+                                   err_msg=key)
+
+
+def test_scene_wall_table_is_validated_and_written_back():
+    scene = Scene.model_validate(_scene_dict(top={"shape": "sphere", "radius": 0.5}))
+    assert scene.walls() == ("top",)
+    assert scene.wall_shapes() == {"top": (SphereWall, {"radius": 0.5})}
+    assert scene.to_dict()["walls"] == {"top": {"shape": "sphere", "radius": 0.5},
+                                        "lateral": False}
+    assert Scene.model_validate(scene.to_dict()).wall_shapes() == scene.wall_shapes()
+    plane = Scene.model_validate(_scene_dict(top={}))  # an empty table is the plane
+    assert plane.wall_shapes() == {"top": (PlaneWall, {})}
+
+
+def test_cli_run_of_a_sphere_wall_matches_the_python_route(tmp_path):
+    """The scene run by `powdercompact run` against the same scene without [walls.top], its
+    model built by hand with shapes= (docs/architecture.md): the same rows to 1e-12. The flat
+    wall of that scene is a guard that the shape is used: at equal approach Hertz gives the
+    sphere sqrt(R_eff / R0) = sqrt(1/3) = 0.58 of the flat wall's force (Johnson 1985, eq.
+    4.23); this coarse mesh gives 0.49 (recorded, level 1, v0.1.0+), asserted only < 0.9."""
+    path = tmp_path / "punch.toml"
+    path.write_text(SCENE.format(shape="sphere"))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    cli = load_history(tmp_path / "out")
+    assert cli.status == "completed" and len(cli) >= 10
+
+    scene = Scene.model_validate(_scene_dict())
+    model = UnitCellModel(build_mesh(scene), build_material(scene), R0=1.0,
+                          section="axisymmetric", strain="small", pressure=scene.mesh.pressure,
+                          walls=("top",), shapes={"top": (SphereWall, {"radius": 0.5})})
+    python = run_scene(scene, prepared=Prepared(model, ()))
+    assert_same_history(cli, python)
+    flat = run_scene(scene)  # and the shape is used: the plane gives another force
+    ratio = cli["Sz_sy"][-1] / flat["Sz_sy"][-1]
+    assert ratio < 0.9, f"the sphere carries {ratio:.3f} of the flat wall's load (was 0.49)"
+
+
+@pytest.fixture
+def punch_entry_point(tmp_path, monkeypatch):
+    """The example package's source with the metadata pip would write for it (its name and its
+    [project.entry-points] from pyproject.toml) on sys.path: an install without the build
+    (tests/test_wall_plugin.py builds it with pip, slow)."""
+    project = tomllib.loads((PUNCH / "pyproject.toml").read_text())["project"]
+    site = tmp_path / "site"
+    shutil.copytree(PUNCH / "src" / "powdercompact_spherical_punch",
+                    site / "powdercompact_spherical_punch")
+    info = site / f"{project['name'].replace('-', '_')}-{project['version']}.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {project['name']}\n"
+                                   f"Version: {project['version']}\n")
+    lines = [f"[{group}]\n" + "".join(f"{k} = {v}\n" for k, v in eps.items())
+             for group, eps in project["entry-points"].items()]
+    (info / "entry_points.txt").write_text("\n".join(lines))
+    monkeypatch.syspath_prepend(str(site))
+    WALLS.reload()
+    yield site
+    monkeypatch.undo()
+    for name in [m for m in sys.modules if m.startswith("powdercompact_spherical_punch")]:
+        del sys.modules[name]
+    WALLS.reload()
+
+
+def test_the_example_punch_from_a_scene_gives_the_built_in_sphere(punch_entry_point, capsys):
+    """The plugin's class, named by a scene, runs the same history as the built-in sphere
+    (same protocol, same placement: identical rows to 1e-12), and check lists its radius."""
+    assert main(["check"]) == 0
+    listed = [ln for ln in capsys.readouterr().out.splitlines() if "spherical_punch" in ln]
+    assert len(listed) == 1 and "powdercompact-spherical-punch" in listed[0]
+    assert "[radius]" in listed[0]
+    scenes = {s: Scene.model_validate(_scene_dict(top={"shape": s, "radius": 0.5}))
+              for s in ("spherical_punch", "sphere")}
+    cls = scenes["spherical_punch"].wall_shapes()["top"][0]
+    assert cls.__module__ == "powdercompact_spherical_punch.punch"
+    histories = {s: run_scene(scene) for s, scene in scenes.items()}
+    assert histories["spherical_punch"].status == "completed"
+    assert_same_history(histories["spherical_punch"], histories["sphere"])
+    assert problems(_scene_dict(top={"shape": "spherical_punch", "radius": 0.0})) == [
+        "[walls.top] radius: must be > 0 (got 0.0)"]
+
+
+def test_bad_wall_tables_are_refused_by_key():
+    assert problems(_scene_dict(top={"shape": "sphere", "radius": -1.0})) == [
+        "[walls.top] radius: must be > 0 (got -1.0)"]
+    assert problems(_scene_dict(top={"shape": "sphere"})) == [
+        "[walls.top] radius: missing (required)"]
+    assert problems(_scene_dict(top={"shape": "sphre", "radius": 0.5})) == [
+        "[walls.top] shape: unknown 'sphre' (did you mean 'sphere'?); allowed: "
+        + ", ".join(WALLS.names())]
+    assert problems(_scene_dict(top={"shape": "plane", "radius": 0.5})) == [
+        '[walls.top] radius: only for shape = "cylinder" (shape = "plane" does not take it); '
+        "allowed: shape"]
+    assert problems(_scene_dict(top={"shape": "sphere", "radius": 0.5, "depth": 1.0})) == [
+        "[walls.top] depth: unknown key; allowed: shape, radius"]
+    assert problems(_scene_dict(top=1)) == ["[walls] top: must be true or false (got 1)"]
+
+
+def test_a_shape_outside_its_section_is_refused_by_name():
+    cylinder = _scene_dict(top={"shape": "sphere", "radius": 0.5}) | {
+        "geometry": {"kind": "cylinder"}}
+    assert problems(cylinder) == [
+        "[walls.top] shape = \"sphere\": wall 'top': a sphere needs section = 'axisymmetric', "
+        "the scene's is 'plane_strain'"]
+    closed = _scene_dict(lateral={"shape": "sphere", "radius": 0.5}) | {
+        "load": {"stage": [{"kind": "closed_die", "to_Ez": -0.01}]}}
+    (line,) = problems(closed)
+    assert line.startswith("[walls.lateral] shape = \"sphere\": wall 'lateral': an axisymmetric "
+                           "sphere must be centred on the axis")
+    radial = _scene_dict(top={"shape": "sphere", "radius": 0.5}) | {
+        "load": {"stage": [{"kind": "radial", "to_Er": -0.01}]}}
+    assert problems(radial) == [
+        '[walls.top] shape = "sphere": no stage has a top wall (radial: Sz = 0)']
+
+
+def test_a_second_wall_under_a_taken_name_is_refused():
+    """Like a material's or a load path's: a different class under "sphere" names both."""
+    class OtherSphere(SphereWall):
+        """Another sphere."""
+
+    with pytest.raises(DuplicateNameError) as err:
+        WALLS.register(OtherSphere, "sphere", "other-walls")
+    assert "'sphere' is registered twice: by powdercompact" in str(err.value)
+    assert "other-walls" in str(err.value)
+    assert WALLS.get("sphere") is SphereWall
