@@ -142,6 +142,9 @@ def _draw_section(pv, plotter, frame: Frame, field, walls: bool, n_levels: int =
         r_max, z_max = grid.points[:, :2].max(axis=0)
         for line in _wall_lines(pv, frame.walls, float(r_max), float(z_max)):
             plotter.add_mesh(line, color="dimgray", line_width=8)
+        for points in frame.outlines.values():  # a curved wall (a punch) as its arc
+            arc = np.column_stack([points, np.zeros(len(points))])
+            plotter.add_mesh(pv.lines_from_points(arc), color="dimgray", line_width=8)
     plotter.view_xy()
     plotter.enable_parallel_projection()
     plotter.reset_camera()

@@ -20,6 +20,7 @@ import pytest
 
 from powdercompact.cli import main
 from powdercompact.contact import WALLS, PlaneWall, SphereWall
+from powdercompact.io.vtk_frames import read_frame
 from powdercompact.model import UnitCellModel
 from powdercompact.registry import DuplicateNameError
 from powdercompact.runner import run_scene
@@ -203,3 +204,29 @@ def test_a_second_wall_under_a_taken_name_is_refused():
     assert "'sphere' is registered twice: by powdercompact" in str(err.value)
     assert "other-walls" in str(err.value)
     assert WALLS.get("sphere") is SphereWall
+
+
+def test_a_curved_wall_is_drawn_in_the_vtk_frames(tmp_path):
+    """The sphere wall's outline is written with each frame (field data wall_outline_top) at
+    the increment's position: every point on the sphere (gap 0 to 1e-12 R0), the tip at
+    z = H = R0 e^Ez on the axis, and the particle's pole touching it (within the Newton
+    tolerance's displacement, 1e-9 R0)."""
+    path = tmp_path / "punch.toml"
+    path.write_text(SCENE.format(shape="sphere") + '\n[output]\nvtk_at_Ez = [-5e-3]\n'
+                    'fields = ["contact_status"]\n')
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    (vtu,) = sorted((tmp_path / "out" / "vtk").rglob("*.vtu"))
+    frame = read_frame(vtu)
+    arc = frame.outlines["top"]
+    H = float(np.exp(-5e-3))
+    assert frame.walls == [] and len(arc) > 10
+    sphere = SphereWall("top", [], H + 0.5, radius=0.5, origin=(0.0, 0.0))
+    np.testing.assert_allclose(sphere.gap(arc), 0.0, atol=1e-12)
+    tip = arc[np.argmin(arc[:, 1])]
+    np.testing.assert_allclose(tip, (0.0, H), atol=1e-12)
+    assert arc[:, 0].min() >= 0.0 and arc[:, 0].max() == pytest.approx(0.5, rel=1e-12)
+    x = frame.coordinates()
+    on_axis = np.flatnonzero(frame.nodes[:, 0] == 0.0)
+    pole = x[on_axis[np.argmax(x[on_axis, 1])]]
+    assert abs(pole[1] - H) <= 1e-9 and pole[0] == 0.0
+    assert sphere.gap(x).min() >= -1e-9  # and no node inside the punch

@@ -104,6 +104,11 @@ class ContactWall(Declares, ABC):
                              f"{' or '.join(map(repr, self.sections))}, the scene's is "
                              f"{section!r}")
 
+    def outline(self, extent: float, n: int = 65) -> np.ndarray | None:
+        """(k, 2) points along the wall's trace in the section, over a length of about
+        ``extent`` from its leading point, at r >= 0 (for drawing); None if it has none."""
+        return None
+
     def describe(self) -> str:
         return f"{self.name} wall {self.label!r} at {self.position:.6g}"
 
@@ -218,6 +223,17 @@ class CircleWall(ContactWall):
 
     def dgap_dposition(self, x):
         return -self.normal(x) @ self.direction
+
+    def outline(self, extent, n=65):
+        """The arc of the circle about its leading point (the centre - radius d), at most a
+        half circle, through the angles within extent / radius of it; points at r < 0 dropped."""
+        half = min(np.pi / 2, float(extent) / self.radius)
+        phi = np.linspace(-half, half, n)
+        lead = -self.direction
+        c, s = np.cos(phi), np.sin(phi)
+        points = self.centre() + self.radius * np.stack(
+            [c * lead[0] - s * lead[1], s * lead[0] + c * lead[1]], axis=1)
+        return points[points[:, 0] >= -1e-12 * self.radius]
 
     def touching_position(self, x):
         """Smallest s' >= ... at which some point reaches the circle: |x - o - s' d| = radius,

@@ -48,6 +48,8 @@ class Frame:
             (rr, zz, thetatheta, rz), ``"von_mises"``, ``"eff_plastic_strain"``, ...).
         walls: rigid walls as (normal, position): normal ``"r"`` is the wall r = position,
             ``"z"`` is the wall z = position (current positions, for drawing).
+        outlines: label -> (k, 2) points (r, z) along a wall that is not normal to an axis
+            (a sphere or cylinder punch), where it is at this increment (for drawing).
         measures: the increment's :data:`FRAME_MEASURES` (Ez, Er, density), where known.
     """
 
@@ -60,6 +62,7 @@ class Frame:
     cell_data: dict[str, np.ndarray] = field(default_factory=dict)
     walls: list[tuple[str, float]] = field(default_factory=list)
     measures: dict[str, float] = field(default_factory=dict)
+    outlines: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.cell_type not in CELL_TYPES:
@@ -92,6 +95,21 @@ def walls_from_field_data(field_data) -> list[tuple[str, float]]:
     ]
 
 
+OUTLINE = "wall_outline_"  # field data of a drawn wall: r0, z0, r1, z1, ... (field data is flat)
+
+
+def outlines_field_data(outlines) -> dict[str, np.ndarray]:
+    """Each wall outline as field data ``wall_outline_<label>``, its (r, z) pairs in a row."""
+    return {OUTLINE + label: np.ravel(np.asarray(points, dtype=float))
+            for label, points in outlines.items()}
+
+
+def outlines_from_field_data(field_data) -> dict[str, np.ndarray]:
+    """Inverse of :func:`outlines_field_data`."""
+    return {name[len(OUTLINE):]: np.ravel(value).astype(float).reshape(-1, 2)
+            for name, value in field_data.items() if name.startswith(OUTLINE)}
+
+
 def measures_field_data(measures) -> dict[str, np.ndarray]:
     """The frame's measures as one-value field-data arrays (only :data:`FRAME_MEASURES`)."""
     return {k: np.array([float(measures[k])]) for k in FRAME_MEASURES if k in measures}
@@ -114,6 +132,7 @@ def frame_to_meshio(frame: Frame, *, deformed: bool = True) -> meshio.Mesh:
         "deformed": np.array([int(deformed)], dtype=np.int64),
     }
     field_data.update(walls_field_data(frame.walls))
+    field_data.update(outlines_field_data(frame.outlines))
     field_data.update(measures_field_data(frame.measures))
     return meshio.Mesh(
         points,
@@ -194,4 +213,5 @@ def frame_from_meshio(mesh: meshio.Mesh) -> Frame:
         cell_data={k: v[0] for k, v in mesh.cell_data.items()},
         walls=walls_from_field_data(mesh.field_data),
         measures=measures_from_field_data(mesh.field_data),
+        outlines=outlines_from_field_data(mesh.field_data),
     )

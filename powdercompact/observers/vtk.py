@@ -17,6 +17,7 @@ its directory.
 
 from __future__ import annotations
 
+import copy
 import os
 from pathlib import Path
 
@@ -31,12 +32,14 @@ TOL = 1e-12  # resumed series: a frame time already written
 
 
 def increment_frame(inc, fields=FIELDS) -> Frame:
-    """The section at ``inc`` as a :class:`Frame`: time -Ez, walls (axis, current position),
-    and the increment's Ez, Er and density (the pictures' titles)."""
+    """The section at ``inc`` as a :class:`Frame`: time -Ez, walls (axis, current position;
+    the outline of any other wall), and the increment's Ez, Er and density (the titles)."""
     model = inc.model
     point, cell = frame_fields(inc, fields)
     walls = [(w.axis, float(inc.cell.positions[label])) for label, w in model.walls.items()
-             if w.axis is not None]  # a frame draws walls normal to an axis
+             if w.axis is not None]
+    outlines = {label: _outline(w, inc.cell.positions[label], model.R0)
+                for label, w in model.walls.items() if w.axis is None}
     return Frame(
         nodes=model.mesh.nodes,
         displacement=inc.cell.u.reshape(-1, 2),
@@ -47,7 +50,15 @@ def increment_frame(inc, fields=FIELDS) -> Frame:
         cell_data=cell,
         walls=walls,
         measures=history_row(inc, FRAME_MEASURES),  # as history.csv has them
+        outlines={k: v for k, v in outlines.items() if v is not None},
     )
+
+
+def _outline(wall, position, R0):
+    """The wall's outline at ``position`` over about the cell's size R0 (None: not drawable)."""
+    at = copy.copy(wall)  # the increment's position, without moving the model's wall
+    at.position = float(position)
+    return at.outline(1.2 * R0)
 
 
 class VtkObserver:
