@@ -15,6 +15,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import matplotlib.image
 import numpy as np
 import pytest
 
@@ -23,6 +24,7 @@ from powdercompact.contact import WALLS, PlaneWall, SphereWall
 from powdercompact.io.vtk_frames import read_frame
 from powdercompact.model import UnitCellModel
 from powdercompact.registry import DuplicateNameError
+from powdercompact.render import render_frame
 from powdercompact.runner import run_scene
 from powdercompact.runner.build import build_material, build_mesh
 from powdercompact.runner.history import load_history
@@ -230,3 +232,12 @@ def test_a_curved_wall_is_drawn_in_the_vtk_frames(tmp_path):
     pole = x[on_axis[np.argmax(x[on_axis, 1])]]
     assert abs(pole[1] - H) <= 1e-9 and pole[0] == 0.0
     assert sphere.gap(x).min() >= -1e-9  # and no node inside the punch
+    # and render draws it: dim grey (105/255, the walls' colour) where the arc is (measured at
+    # 300 x 300 px: 875 pixels with the walls, 50 without, from the edges' anti-aliasing)
+    grey = []
+    for walls in (True, False):
+        png = render_frame(frame, tmp_path / f"walls_{walls}.png", field=None, walls=walls,
+                           window_size=(300, 300))
+        image = matplotlib.image.imread(png)[..., :3]
+        grey.append(int((np.abs(image - 105 / 255) < 0.02).all(axis=-1).sum()))
+    assert grey[0] >= 5 * grey[1] + 300, f"dim grey pixels with / without walls: {grey}"
