@@ -10,6 +10,7 @@ wall's name are refused with the built-ins' messages.
 
 from __future__ import annotations
 
+import copy
 import shutil
 import sys
 import tomllib
@@ -23,9 +24,10 @@ from powdercompact.cli import main
 from powdercompact.contact import WALLS, PlaneWall, SphereWall
 from powdercompact.io.vtk_frames import read_frame
 from powdercompact.model import UnitCellModel
+from powdercompact.observers.checkpoint import CheckpointError
 from powdercompact.registry import DuplicateNameError
 from powdercompact.render import render_frame
-from powdercompact.runner import run_scene
+from powdercompact.runner import resume, run_scene
 from powdercompact.runner.build import build_material, build_mesh
 from powdercompact.runner.history import load_history
 from powdercompact.runner.preflight import Prepared
@@ -241,3 +243,19 @@ def test_a_curved_wall_is_drawn_in_the_vtk_frames(tmp_path):
         image = matplotlib.image.imread(png)[..., :3]
         grey.append(int((np.abs(image - 105 / 255) < 0.02).all(axis=-1).sum()))
     assert grey[0] >= 5 * grey[1] + 300, f"dim grey pixels with / without walls: {grey}"
+
+
+def test_a_resumed_run_keeps_its_wall_shapes(tmp_path):
+    """A checkpoint made with the sphere wall is not continued with the plane (nor with another
+    radius): the wall's shape is part of the model the state belongs to."""
+    first = _scene_dict(top={"shape": "sphere", "radius": 0.5}) | {"output": {"checkpoint": True}}
+    first["load"]["stage"][0]["to_Ez"] = -1e-3
+    run_scene(Scene.model_validate(first), tmp_path / "first")
+    ck = tmp_path / "first" / "checkpoint_stage1.npz"
+    more = copy.deepcopy(first)
+    more["load"]["stage"].append({"kind": "uniaxial", "to_Ez": -2e-3})
+    for top in (True, {"shape": "sphere", "radius": 0.4}):
+        with pytest.raises(CheckpointError, match=r"\[walls.top\] differs"):
+            resume(Scene.model_validate(more | {"walls": {"top": top}}), ck)
+    rest = resume(Scene.model_validate(more), ck)  # the same shape continues
+    assert rest.status == "completed" and rest["Ez"][-1] == pytest.approx(-2e-3, abs=1e-12)

@@ -207,6 +207,23 @@ def verify_model(checkpoint: Checkpoint, model, scene_dict: dict) -> None:
         raise CheckpointError(f"{checkpoint.path}: checkpoint of another model (its model "
                               "digest differs from this scene's: mesh, material, geometry or "
                               "kinematics changed)")
+    mine, theirs = _wall_shapes(scene_dict), _wall_shapes(checkpoint.scene)
+    changed = [w for w in sorted(model.walls) if w in checkpoint.cell.positions
+               and mine.get(w, PLANE) != theirs.get(w, PLANE)]
+    if changed:
+        w = changed[0]
+        raise CheckpointError(f"{checkpoint.path}: [walls.{w}] differs from the checkpoint's "
+                              f"({mine.get(w, PLANE)} against {theirs.get(w, PLANE)}): a wall "
+                              "keeps its shape through a run")
+
+
+PLANE = {"shape": "plane"}  # a wall given as true is the unit cell's plane
+
+
+def _wall_shapes(scene_dict: dict) -> dict[str, dict]:
+    """label -> its [walls.<label>] table, for the walls a scene gives a shape."""
+    walls = scene_dict.get("walls") or {}
+    return {w: v for w, v in walls.items() if isinstance(v, dict)}
 
 
 def restore(driver, checkpoint: Checkpoint, counters: bool = False) -> None:
