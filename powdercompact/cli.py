@@ -341,6 +341,16 @@ COMMANDS = {"run": cmd_run, "check": cmd_check, "models": cmd_models, "render": 
             "fig5": cmd_fig5, "sweep": cmd_sweep, "paper": cmd_paper}
 
 
+def _wall(scene: Scene, label: str) -> str:
+    """"top", or "top: sphere, radius = 0.5" for a wall given a shape."""
+    t = scene.walls_table.shape(label)
+    if t is None:
+        return label
+    keys = ", ".join(f"{k} = {v:g}" if isinstance(v, int | float) else f"{k} = {v}"
+                     for k, v in t.parameters.model_dump().items())
+    return f"{label}: {t.shape}" + (f", {keys}" if keys else "")
+
+
 def summary(scene: Scene) -> list[str]:
     """A few lines that say what the scene will run, as ``check`` prints them."""
     g, m, mat, st, out = scene.geometry, scene.mesh, scene.material, scene.stepping, scene.output
@@ -365,7 +375,7 @@ def summary(scene: Scene) -> list[str]:
                                                 mat.parameters.model_dump().items()
                                                 if isinstance(v, int | float)),
         f"kinematics {scene.kinematics.strain} strain",
-        f"walls      {', '.join(scene.walls()) or 'none'}",
+        f"walls      {', '.join(_wall(scene, w) for w in scene.walls()) or 'none'}",
         "load", *stages,
         f"stepping   increment {st.initial_increment:g} (min {st.min_increment:g}, max "
         f"{st.max_increment:g}), tolerance {st.tolerance:g}",

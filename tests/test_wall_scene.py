@@ -99,7 +99,7 @@ def test_scene_wall_table_is_validated_and_written_back():
     assert plane.wall_shapes() == {"top": (PlaneWall, {})}
 
 
-def test_cli_run_of_a_sphere_wall_matches_the_python_route(tmp_path):
+def test_cli_run_of_a_sphere_wall_matches_the_python_route(tmp_path, capsys):
     """The scene run by `powdercompact run` against the same scene without [walls.top], its
     model built by hand with shapes= (docs/architecture.md): the same rows to 1e-12. The flat
     wall of that scene is a guard that the shape is used: at equal approach Hertz gives the
@@ -107,6 +107,8 @@ def test_cli_run_of_a_sphere_wall_matches_the_python_route(tmp_path):
     4.23); this coarse mesh gives 0.49 (recorded, level 1, v0.1.0+), asserted only < 0.9."""
     path = tmp_path / "punch.toml"
     path.write_text(SCENE.format(shape="sphere"))
+    assert main(["check", str(path)]) == 0
+    assert "walls      top: sphere, radius = 0.5\n" in capsys.readouterr().out
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     cli = load_history(tmp_path / "out")
     assert cli.status == "completed" and len(cli) >= 10
