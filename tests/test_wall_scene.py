@@ -31,7 +31,7 @@ from powdercompact.runner import resume, run_scene
 from powdercompact.runner.build import build_material, build_mesh
 from powdercompact.runner.history import load_history
 from powdercompact.runner.preflight import Prepared
-from powdercompact.scene import Scene, SceneError
+from powdercompact.scene import Scene, SceneError, load_scene
 
 PUNCH = Path(__file__).parents[1] / "examples" / "plugins" / "spherical_punch"
 
@@ -156,8 +156,9 @@ def test_the_example_punch_from_a_scene_gives_the_built_in_sphere(punch_entry_po
     listed = [ln for ln in capsys.readouterr().out.splitlines() if "spherical_punch" in ln]
     assert len(listed) == 1 and "powdercompact-spherical-punch" in listed[0]
     assert "[radius]" in listed[0]
-    scenes = {s: Scene.model_validate(_scene_dict(top={"shape": s, "radius": 0.5}))
-              for s in ("spherical_punch", "sphere")}
+    scenes = {"spherical_punch": load_scene(PUNCH / "punch.toml"),  # the package's own scene
+              "sphere": Scene.model_validate(_scene_dict(top={"shape": "sphere", "radius": 0.5}))}
+    assert scenes["spherical_punch"].to_dict()["load"] == scenes["sphere"].to_dict()["load"]
     cls = scenes["spherical_punch"].wall_shapes()["top"][0]
     assert cls.__module__ == "powdercompact_spherical_punch.punch"
     histories = {s: run_scene(scene) for s, scene in scenes.items()}
