@@ -62,18 +62,18 @@ class _CountingLDL:
     def __init__(self, module, calls):
         self.module, self.calls = module, calls
 
-    def Solver(self, K):  # noqa: N802 - the module's name
+    def Solver(self, K, **kwargs):  # noqa: N802 - the module's name
         self.calls["factorisations"] += 1
-        return _CountingSolver(self.module.Solver(K), self.calls)
+        return _CountingSolver(self.module.Solver(K, **kwargs), self.calls)
 
 
 class _CountingSolver:
     def __init__(self, solver, calls):
         self.solver, self.calls = solver, calls
 
-    def update(self, K):
+    def update(self, K, **kwargs):
         self.calls["factorisations"] += 1
-        self.solver.update(K)
+        self.solver.update(K, **kwargs)
 
     def solve(self, b):
         return self.solver.solve(b)

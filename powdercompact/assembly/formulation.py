@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from powdercompact.assembly.gradient import reduce2, reduce4
+from powdercompact.assembly.gradient import contract, reduce2, reduce4
 from powdercompact.elements import pressure_basis
 
 
@@ -39,13 +39,13 @@ class ElementResponse:
 
 def _forces(B, P, dV, section):
     """f_el = sum_q B_eqlc P_eqc dV_eq over the section's components c of P."""
-    return np.einsum("eqlc,eqc,eq->el", B, reduce2(P, section), dV, optimize=True)
+    return contract("eqlc,eqc,eq->el", B, reduce2(P, section), dV)
 
 
 def _stiffness(B, A, dV):
     """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c)."""
     BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
-    return np.einsum("eqld,eqmd->elm", BA, B, optimize=True)
+    return contract("eqld,eqmd->elm", BA, B)
 
 
 class DisplacementFormulation:
@@ -105,11 +105,10 @@ class MixedFormulation:
             ke = _stiffness(B, A, dV)
             # K_vol = G^T M^-1 Hm M^-1 G with G_k(bf) = int psi_k dtheta:B_bf dV and
             # Hm_kl = int psi_k psi_l U''(theta_h) dV: the condensed dilatation/pressure block.
-            G = np.einsum("qk,eqc,eqlc,eq->ekl", self.psi, reduce2(dth, sec), B, dV,
-                          optimize=True)
+            G = contract("qk,eqc,eqlc,eq->ekl", self.psi, reduce2(dth, sec), B, dV)
             Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
             C = self.Minv @ Hm @ self.Minv  # (e, k, k)
-            ke = ke + np.einsum("ekl,ekj,ejm->elm", G, C, G, optimize=True)
+            ke = ke + contract("ekl,ekj,ejm->elm", G, C, G)
         return ElementResponse(fe, ke, mat_resp.state, P, p_h)
 
 

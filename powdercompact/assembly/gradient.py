@@ -53,6 +53,20 @@ def reduce4(A, section) -> np.ndarray:
     return A[..., ci[:, None], cj[:, None], ci[None, :], cj[None, :]]
 
 
+_PATHS: dict = {}
+
+
+def contract(subscripts: str, *operands) -> np.ndarray:
+    """np.einsum with numpy's optimal contraction path, found once per (subscripts, shapes):
+    ``optimize=True`` searches it again on every call (about 40 % of the einsum time at mesh
+    level 0). The same path gives the same operations, so the result is bitwise unchanged."""
+    key = (subscripts, *(op.shape for op in operands))
+    path = _PATHS.get(key)
+    if path is None:
+        path = _PATHS[key] = np.einsum_path(subscripts, *operands, optimize=True)[0]
+    return np.einsum(subscripts, *operands, optimize=path)
+
+
 def displacement_gradient(B, ue, section) -> np.ndarray:
     """H (e, q, 3, 3) from element displacements ue (e, a*d)."""
-    return to_full(np.einsum("eqlc,el->eqc", B, ue, optimize=True), section)
+    return to_full(contract("eqlc,el->eqc", B, ue), section)

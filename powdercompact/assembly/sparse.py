@@ -21,8 +21,10 @@ class SparsePattern:
         cols = np.tile(edofs, (1, n_l)).ravel()
         keys = rows.astype(np.int64) * n_dofs + cols
         uniq, self._slot = np.unique(keys, return_inverse=True)
-        self.indptr = np.searchsorted(uniq // n_dofs, np.arange(n_dofs + 1)).astype(np.int64)
-        self.indices = (uniq % n_dofs).astype(np.int64)
+        # scipy keeps 32-bit indices when they fit and would convert 64-bit ones on every call
+        itype = np.int32 if max(n_dofs, uniq.size) < np.iinfo(np.int32).max else np.int64
+        self.indptr = np.searchsorted(uniq // n_dofs, np.arange(n_dofs + 1)).astype(itype)
+        self.indices = (uniq % n_dofs).astype(itype)
         self.shape = (n_dofs, n_dofs)
         self.edofs = edofs
         self.n_dofs = n_dofs

@@ -10,6 +10,7 @@ dependency-free fallback for a non-symmetric matrix or a failed LDL^T solve.
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 try:
@@ -73,7 +74,10 @@ class SymmetricLDL(LinearSolver):
         self.stats = {"symbolic": 0, "numeric": 0, "fallback": 0}
 
     def solve(self, K, b):
-        K = K.tocsc()
+        K = K.tocsr()  # a no-op for the CSR the Newton solver passes
+        if not K.has_canonical_format:  # the permutation below assumes sorted, unique entries
+            K = K.copy()
+            K.sum_duplicates()
         x = self._ldl_solve(K, b) if qdldl is not None else None
         if x is None:
             self.stats["fallback"] += 1
@@ -85,12 +89,12 @@ class SymmetricLDL(LinearSolver):
         """x, or None when the factorisation fails or the solve is not accurate."""
         self.factorisations += 1
         try:
-            if self._pattern is not None and _same_pattern(K, self._pattern):
-                self._ldl.update(K)
+            if self._pattern is not None and self._pattern.matches(K):
+                self._ldl.update(self._pattern.upper(K), upper=True)
                 self.stats["numeric"] += 1
             else:
-                self._ldl = qdldl.Solver(K)
-                self._pattern = (K.indptr.copy(), K.indices.copy())
+                self._pattern = _UpperPattern(K)
+                self._ldl = qdldl.Solver(self._pattern.upper(K), upper=True)
                 self.stats["symbolic"] += 1
             x = self._ldl.solve(b)
         except (ValueError, RuntimeError):
@@ -103,10 +107,31 @@ class SymmetricLDL(LinearSolver):
         return x
 
 
-def _same_pattern(K, pattern) -> bool:
-    indptr, indices = pattern
-    return (K.indptr.shape == indptr.shape and K.indices.shape == indices.shape
-            and np.array_equal(K.indptr, indptr) and np.array_equal(K.indices, indices))
+class _UpperPattern:
+    """The upper triangle (row <= column) of a CSR pattern as a CSC matrix, by a permutation of
+    the CSR data found once: what qdldl's own ``triu`` made on every factorisation (about 3 ms
+    each at mesh level 0), the same entries in the same order, without the COO round trip."""
+
+    def __init__(self, K):
+        self.indptr, self.indices = K.indptr.copy(), K.indices.copy()
+        n = K.shape[0]
+        rows = np.repeat(np.arange(n), np.diff(K.indptr))
+        cols = K.indices
+        keep = np.nonzero(rows <= cols)[0]
+        order = np.lexsort((rows[keep], cols[keep]))  # column-major, rows ascending
+        self.take = keep[order]
+        self.upper_indices = rows[self.take].astype(np.int32)
+        self.upper_indptr = np.searchsorted(cols[self.take], np.arange(n + 1)).astype(np.int32)
+        self.shape = K.shape
+
+    def matches(self, K) -> bool:
+        return (K.shape == self.shape and K.indices.shape == self.indices.shape
+                and np.array_equal(K.indptr, self.indptr)
+                and np.array_equal(K.indices, self.indices))
+
+    def upper(self, K) -> sp.csc_matrix:
+        return sp.csc_matrix((K.data[self.take], self.upper_indices, self.upper_indptr),
+                             shape=self.shape)
 
 
 def default_solver() -> LinearSolver:

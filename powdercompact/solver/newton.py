@@ -13,6 +13,7 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from powdercompact.solver.constraints import Constraints
 from powdercompact.solver.counters import Counts
@@ -152,13 +153,54 @@ def _solve(solver, rot, K, r, free, dofs, dv_c, res):
     rhs = -r[free] - (K @ dv)[free] if dv_c is not None else -r[free]
     done = solver.factorisations
     try:
-        dv[free] = solver.solve(K[free][:, free], rhs)
+        dv[free] = solver.solve(_FREE_BLOCK.take(K, free), rhs)
     except (RuntimeError, np.linalg.LinAlgError) as exc:
         res.message = f"linear solve failed: {exc}"
         return None
     finally:
         res.counts.factorisations += solver.factorisations - done
     return dv if rot is None else rot.T @ dv
+
+
+class _FreeBlock:
+    """K[free][:, free] of a CSR K by an index map into K.data, rebuilt only when the free dofs
+    or K's pattern change (the pattern is the assembly's, fixed between active-set changes):
+    the same entries in the same order as scipy's fancy indexing, without its two copies."""
+
+    def __init__(self):
+        self._key = None
+
+    def take(self, K, free):
+        K = K.tocsr()
+        if not K.has_canonical_format:
+            return K[free][:, free]
+        if not self._matches(K, free):
+            self._build(K, free)
+        return sp.csr_matrix((K.data[self._take], self._indices, self._indptr),
+                             shape=self._shape)
+
+    def _matches(self, K, free):
+        if self._key is None:
+            return False
+        indptr, indices, mask = self._key
+        return (K.indices.shape == indices.shape and indptr.shape == K.indptr.shape
+                and np.array_equal(free, mask) and np.array_equal(K.indptr, indptr)
+                and np.array_equal(K.indices, indices))
+
+    def _build(self, K, free):
+        n = K.shape[0]
+        rows = np.repeat(np.arange(n), np.diff(K.indptr))
+        self._take = np.nonzero(free[rows] & free[K.indices])[0]
+        renumber = np.cumsum(free) - 1  # monotone, so CSR order is kept
+        m = int(free.sum())
+        self._indices = renumber[K.indices[self._take]].astype(np.int32)
+        self._indptr = np.searchsorted(renumber[rows[self._take]],
+                                       np.arange(m + 1)).astype(np.int32)
+        self._shape = (m, m)
+        self._key = (K.indptr.copy(), K.indices.copy(), free.copy())
+
+
+_FREE_BLOCK = _FreeBlock()
 
 
 def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts):
