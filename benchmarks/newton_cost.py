@@ -6,7 +6,8 @@ along z, every point yielding), and the parts of one iteration of solver.newton:
 tangent evaluation, the free-dof slice and the tree's linear solve. "factorisation" is SuperLU's
 LU of the same matrix as v0.1.0 makes it (the yardstick of the issue's target); "solve" is the
 tree's own solver (a numeric refactorisation for the LDL^T). Times are medians of
-``--repeat`` in-process repetitions (seconds).
+``--repeat`` in-process repetitions (seconds of wall time, or with ``--clock cpu`` of the
+process's CPU time).
 """
 
 from __future__ import annotations
@@ -21,12 +22,15 @@ from pathlib import Path
 import numpy as np
 
 
+CLOCK = time.perf_counter
+
+
 def median_time(fn, repeat):
     times = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = CLOCK()
         fn()
-        times.append(time.perf_counter() - t)
+        times.append(CLOCK() - t)
     return float(np.median(times))
 
 
@@ -35,7 +39,11 @@ def main(argv=None):
     ap.add_argument("--level", type=int, required=True)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--scene", type=Path, required=True)
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="cpu: this process's CPU time (time.process_time), for a loaded machine")
     args = ap.parse_args(argv)
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "cpu" else time.perf_counter
 
     import scipy.sparse.linalg as spla
 
@@ -72,6 +80,7 @@ def main(argv=None):
         "solver": type(solver).__name__,
         "solve": median_time(lambda: solver.solve(Kf, -f[free]), args.repeat),
         "asymmetry": float(abs(Kf - Kf.T).max() / abs(Kf).max()),
+        "clock": args.clock,
         "pid": os.getpid(),
     }
     print(json.dumps(out))
