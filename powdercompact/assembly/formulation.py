@@ -38,9 +38,9 @@ class ElementResponse:
 
 
 class _Flat:
-    """B (e, q, l, c) laid out as (e, l, q c), made once per operator: the force and stiffness
-    sums over q and c become one batched matmul each (measured 4.5x and 1.2x cheaper than
-    the einsum at mesh level 3)."""
+    """B (e, q, l, c) laid out as (e, l, q c), made once per operator: the stiffness sum over
+    q and c becomes one batched matmul, bitwise the einsum's result (its path ends in the same
+    matmul) without its parsing and the per-call copy of B."""
 
     def __init__(self):
         self._B = self._flat = None
@@ -54,11 +54,13 @@ class _Flat:
         return self._flat
 
 
-def _forces(Bf, P, dV, section):
-    """f_el = sum_q B_eqlc P_eqc dV_eq over the section's components c of P; Bf is B laid
-    out as (e, l, q c) (_Flat)."""
-    w = reduce2(P, section) * dV[..., None]  # (e, q, c)
-    return np.matmul(Bf, w.reshape(len(w), -1, 1))[..., 0]
+def _forces(B, P, dV, section):
+    """f_el = sum_q B_eqlc P_eqc dV_eq over the section's components c of P.
+
+    Kept as the einsum (cached path): a matmul on B laid out (e, l, q c) is 4.5x cheaper but
+    differs by round-off (2e-16), which moved one line-search decision of the level-3 uniaxial
+    run (1285 evaluations instead of 1284)."""
+    return contract("eqlc,eqc,eq->el", B, reduce2(P, section), dV)
 
 
 def _stiffness(B, Bf, A, dV):
@@ -84,7 +86,7 @@ class DisplacementFormulation:
         dU, d2U = material.volumetric(theta, kin.finite)
         P = mat_resp.stress + dU[..., None, None] * dth
         Bf = self._flat(B)
-        fe = _forces(Bf, P, self.geom.dV, sec)
+        fe = _forces(B, P, self.geom.dV, sec)
         ke = None
         if tangent:
             dthc = reduce2(dth, sec)
@@ -121,7 +123,7 @@ class MixedFormulation:
         p_h = self.project(dU)
         P = mat_resp.stress + p_h[..., None, None] * dth
         Bf = self._flat(B)
-        fe = _forces(Bf, P, dV, sec)
+        fe = _forces(B, P, dV, sec)
         ke = None
         if tangent:
             A = _material_tangent(mat_resp, sec)
@@ -130,8 +132,7 @@ class MixedFormulation:
             ke = _stiffness(B, Bf, A, dV)
             # K_vol = G^T M^-1 Hm M^-1 G with G_k(bf) = int psi_k dtheta:B_bf dV and
             # Hm_kl = int psi_k psi_l U''(theta_h) dV: the condensed dilatation/pressure block.
-            w = reduce2(dth, sec) * dV[..., None]  # (e, q, c)
-            G = np.matmul(self.psi.T, np.matmul(B, w[..., None])[..., 0])  # (e, k, l)
+            G = contract("qk,eqc,eqlc,eq->ekl", self.psi, reduce2(dth, sec), B, dV)
             Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
             C = self.Minv @ Hm @ self.Minv  # (e, k, k)
             ke = ke + contract("ekl,ekj,ejm->elm", G, C, G)
