@@ -10,6 +10,7 @@ a thousand times below its tolerance.
 from __future__ import annotations
 
 import logging
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -153,7 +154,7 @@ def _solve(solver, rot, K, r, free, dofs, dv_c, res):
     rhs = -r[free] - (K @ dv)[free] if dv_c is not None else -r[free]
     done = solver.factorisations
     try:
-        dv[free] = solver.solve(_FREE_BLOCK.take(K, free), rhs)
+        dv[free] = solver.solve(_free_block().take(K, free), rhs)
     except (RuntimeError, np.linalg.LinAlgError) as exc:
         res.message = f"linear solve failed: {exc}"
         return None
@@ -200,7 +201,14 @@ class _FreeBlock:
         self._key = (K.indptr.copy(), K.indices.copy(), free.copy())
 
 
-_FREE_BLOCK = _FreeBlock()
+_LOCAL = threading.local()
+
+
+def _free_block() -> _FreeBlock:
+    """This thread's _FreeBlock (runs of a sweep may share a process on threads)."""
+    if not hasattr(_LOCAL, "block"):
+        _LOCAL.block = _FreeBlock()
+    return _LOCAL.block
 
 
 def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts):
