@@ -303,20 +303,29 @@ def cmd_fig5(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_sweep(args: argparse.Namespace) -> int:
+def _check_study_args(args: argparse.Namespace) -> None:
+    """The scene file, --out and --jobs of a many-run command (sweep, convergence)."""
     if not args.scene.is_file():
         raise UsageError(f"no such scene file: {args.scene}")
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out} exists and is not a directory")
     if args.jobs is not None and args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+
+
+def _study_logging(quiet: bool) -> None:
+    """One line per run from the study; each run's own stage lines would break up the bar."""
+    if not quiet:
+        logging.getLogger("powdercompact").setLevel(logging.WARNING)
+        logging.getLogger("powdercompact.studies").setLevel(logging.INFO)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    _check_study_args(args)
     # lazy: a command loads only what it needs (`check` answers at once)
     from powdercompact.studies.sweeps import parse_plot, sweep
 
-    # One line per run from the study; each run's own stage lines would break up the bar.
-    if not args.quiet:
-        logging.getLogger("powdercompact").setLevel(logging.WARNING)
-        logging.getLogger("powdercompact.studies").setLevel(logging.INFO)
+    _study_logging(args.quiet)
 
     axes, at = _pairs(args.sets, "--set"), _pairs(args.at, "--at")
     columns = [c.strip() for c in args.columns.split(",")] if args.columns else None
@@ -397,18 +406,11 @@ def _description(args: argparse.Namespace) -> str:
 
 
 def cmd_convergence(args: argparse.Namespace) -> int:
-    if not args.scene.is_file():
-        raise UsageError(f"no such scene file: {args.scene}")
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"--out {args.out} exists and is not a directory")
-    if args.jobs is not None and args.jobs < 1:
-        raise UsageError(f"--jobs must be >= 1 (got {args.jobs})")
+    _check_study_args(args)
     # lazy: the study stack loads only for the convergence command
     from powdercompact.studies.convergence import convergence
 
-    if not args.quiet:
-        logging.getLogger("powdercompact").setLevel(logging.WARNING)
-        logging.getLogger("powdercompact.studies").setLevel(logging.INFO)
+    _study_logging(args.quiet)
     at = _pairs(args.at, "--at")
     bad = sorted(set(at) - {"Ez", "density"})
     if bad:

@@ -40,7 +40,26 @@ class MeshError(ValueError):
     """A mesh breaks the contract; the message names the cell, node or set and the problem."""
 
 
-class Mesh(ABC):
+class Cells:
+    """What every mesh (a 2D section or a 3D solid) says of its size: nodes, cells, repr."""
+
+    nodes: np.ndarray
+    cells: np.ndarray
+    element: str
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def n_cells(self) -> int:
+        return len(self.cells)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.element}, {self.n_cells} cells, {self.n_nodes} nodes)"
+
+
+class Mesh(Cells, ABC):
     """Nodes (n_nodes, 2) in (r, z) or (x, y), cells (n_cells, n_per_cell) counter-clockwise.
 
     ``node_sets`` map names to sorted unique node ids; ``edge_sets`` map names to boundary edges
@@ -63,20 +82,10 @@ class Mesh(ABC):
         """Return (nodes, cells, node_sets, edge_sets) for ``self.element``."""
 
     @property
-    def n_nodes(self) -> int:
-        return len(self.nodes)
-
-    @property
-    def n_cells(self) -> int:
-        return len(self.cells)
-
-    @property
     def cell_type(self) -> str:
         """The meshio/VTK cell type of the family."""
         return CELL_TYPES[self.element]
 
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.element}, {self.n_cells} cells, {self.n_nodes} nodes)"
 
     def _corners(self) -> np.ndarray:
         return self.nodes[self.cells[:, : n_corners(self.element)]]  # (e, a, 2)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from powdercompact.elements import get_family
-from powdercompact.mesh.quarter_disk import merge_patches
+from powdercompact.mesh.quarter_disk import graded_sizes, merge_patches
 from powdercompact.mesh.rectangle import stretch
 from powdercompact.mesh.solid import SolidMesh, hex_grid_mesh
 
@@ -86,12 +86,7 @@ class SphereOctant(SolidMesh):
     """
 
     def __init__(self, R0=1.0, level=0, element="H8", grading=3.0, radial_grading=1.5):
-        if R0 <= 0 or level < 0 or grading <= 0 or radial_grading <= 0:
-            raise ValueError(f"need R0 > 0, level >= 0, gradings > 0; got R0={R0}, "
-                             f"level={level}, grading={grading}, radial_grading={radial_grading}")
-        self.R0, self.level = float(R0), int(level)
-        self.grading, self.radial_grading = float(grading), float(radial_grading)
-        self.n, self.m = N0 * 2**self.level, M0 * 2**self.level
+        graded_sizes(self, R0, level, grading, radial_grading, N0, M0)
         super().__init__(element)
 
     def _grids(self):

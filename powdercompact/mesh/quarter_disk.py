@@ -14,6 +14,19 @@ from powdercompact.mesh.rectangle import chain_edges, grid_mesh, grid_params, st
 
 N0 = 2  # cells along each core side (= along each half of the arc) at level 0
 M0 = 2  # cells across each curved patch (core to surface) at level 0
+
+
+def graded_sizes(mesh, R0, level, grading, radial_grading, n0, m0) -> None:
+    """Check and set the size and gradings of a graded sphere mesh (the quarter disk or the
+    octant): n cells along each core side and m across the patches, both doubling per level."""
+    if R0 <= 0 or level < 0 or grading <= 0 or radial_grading <= 0:
+        raise ValueError(f"need R0 > 0, level >= 0, gradings > 0; got R0={R0}, "
+                         f"level={level}, grading={grading}, radial_grading={radial_grading}")
+    mesh.R0, mesh.level = float(R0), int(level)
+    mesh.grading, mesh.radial_grading = float(grading), float(radial_grading)
+    mesh.n, mesh.m = n0 * 2**mesh.level, m0 * 2**mesh.level
+
+
 CORE = 0.5  # the core's corners on the axes, (CORE, 0) and (0, CORE), in units of R0
 # the core's corner on the diagonal is (DIAG, DIAG) * CORE: where core and patches meet at 120 deg
 DIAG = 0.5 + np.sqrt(3.0) / 6.0
@@ -83,12 +96,7 @@ class QuarterDisk(Mesh):
     """
 
     def __init__(self, R0=1.0, level=2, element="Q4", grading=3.0, radial_grading=1.5):
-        if R0 <= 0 or level < 0 or grading <= 0 or radial_grading <= 0:
-            raise ValueError(f"need R0 > 0, level >= 0, gradings > 0; got R0={R0}, "
-                             f"level={level}, grading={grading}, radial_grading={radial_grading}")
-        self.R0, self.level = float(R0), int(level)
-        self.grading, self.radial_grading = float(grading), float(radial_grading)
-        self.n, self.m = N0 * 2**self.level, M0 * 2**self.level
+        graded_sizes(self, R0, level, grading, radial_grading, N0, M0)
         super().__init__(element)
 
     def _edge_params(self):

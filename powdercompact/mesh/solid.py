@@ -14,7 +14,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from powdercompact.elements import SOLID_FAMILIES, get_family
-from powdercompact.mesh.base import MeshError
+from powdercompact.mesh.base import Cells, MeshError
 
 SOLID_CELL_TYPES = {name: f.meshio_type for name, f in SOLID_FAMILIES.items()}
 
@@ -51,7 +51,7 @@ def jacobian_determinants(nodes, cells, element, points=None) -> np.ndarray:
     return np.linalg.det(J)
 
 
-class SolidMesh(ABC):
+class SolidMesh(Cells, ABC):
     """A hexahedral mesh; subclasses implement ``_build()`` -> (nodes, cells, node_sets,
     face_sets or None); None rebuilds the face sets from the node sets."""
 
@@ -75,19 +75,8 @@ class SolidMesh(ABC):
         """Return (nodes, cells, node_sets, face_sets or None) for ``self.element``."""
 
     @property
-    def n_nodes(self) -> int:
-        return len(self.nodes)
-
-    @property
-    def n_cells(self) -> int:
-        return len(self.cells)
-
-    @property
     def cell_type(self) -> str:
         return SOLID_CELL_TYPES[self.element]
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.element}, {self.n_cells} cells, {self.n_nodes} nodes)"
 
     def jacobians(self, points=None) -> np.ndarray:
         """det J (n_cells, n_points) at the family's Gauss points (or the given points)."""
