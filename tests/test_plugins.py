@@ -19,6 +19,7 @@ import pytest
 
 from powdercompact.cli import main
 from powdercompact.comparators import MODELS
+from powdercompact.contact import WALLS
 from powdercompact.loadpaths import LOADPATHS
 from powdercompact.materials import MATERIALS
 from powdercompact.registry import DuplicateNameError
@@ -26,10 +27,11 @@ from powdercompact.runner import run_scene
 from powdercompact.scene import Scene, SceneError, load_scene
 
 PLUGINS = Path(__file__).parents[1] / "examples" / "plugins"
-PACKAGES = ("powdercompact-powerlaw", "powdercompact-cyclic", "powdercompact-heckel")
-REGISTRIES = (MATERIALS, LOADPATHS, MODELS)
+PACKAGES = ("powdercompact-powerlaw", "powdercompact-cyclic", "powdercompact-heckel",
+            "spherical_punch")
+REGISTRIES = (MATERIALS, LOADPATHS, MODELS, WALLS)
 MODULES = ("powdercompact_powerlaw", "powdercompact_cyclic", "powdercompact_heckel",
-           "other_powerlaw")
+           "powdercompact_spherical_punch", "other_powerlaw")
 
 
 def pip_install(target: Path, *folders: Path) -> None:
@@ -49,7 +51,7 @@ def forget_plugins() -> None:
 
 @pytest.fixture(scope="module")
 def plugins(tmp_path_factory):
-    """The three example packages, installed from their folders into one temporary folder on
+    """The four example packages, installed from their folders into one temporary folder on
     sys.path for this module's tests (and forgotten after them)."""
     target = tmp_path_factory.mktemp("site")
     pip_install(target, *(PLUGINS / p for p in PACKAGES))
@@ -62,7 +64,8 @@ def plugins(tmp_path_factory):
 
 def test_each_package_installs_and_is_listed(plugins, capsys):
     assert {p.name.split("-", 1)[0] for p in plugins.glob("*.dist-info")} == {
-        "powdercompact_powerlaw", "powdercompact_cyclic", "powdercompact_heckel"}
+        "powdercompact_powerlaw", "powdercompact_cyclic", "powdercompact_heckel",
+        "powdercompact_spherical_punch"}
     assert main(["check"]) == 0
     out = capsys.readouterr().out
     assert "  powerlaw  powdercompact-powerlaw  [E=1000.0, nu=0.3, sigma_y=1.0, eps0=0.01, n=0.2]" \
@@ -70,6 +73,8 @@ def test_each_package_installs_and_is_listed(plugins, capsys):
     assert ("  cyclic_closed_die  powdercompact-cyclic  [low_density, high_density, loops]"
             in out)
     assert "  heckel  powdercompact-heckel" in out
+    assert any("spherical_punch" in ln and "powdercompact-spherical-punch" in ln
+               and "[radius]" in ln for ln in out.splitlines())
     assert main(["models"]) == 0
     assert any(line.startswith("heckel ") for line in capsys.readouterr().out.splitlines())
 
@@ -167,3 +172,18 @@ def test_two_plugins_with_one_name_are_refused(plugins, tmp_path, monkeypatch, c
     finally:
         monkeypatch.undo()
         forget_plugins()
+
+
+def test_spherical_punch_from_its_scene_runs_the_built_in_spheres_history(plugins):
+    """The installed wall class, named by the package's own scene (punch.toml), is the top wall
+    and gives the built-in sphere's history to 1e-12 (same protocol, same placement)."""
+    punch = load_scene(PLUGINS / "spherical_punch" / "punch.toml")
+    cls = punch.wall_shapes()["top"][0]
+    assert cls.__module__ == "powdercompact_spherical_punch.punch"
+    assert Path(sys.modules[cls.__module__].__file__).is_relative_to(plugins)
+    data = punch.to_dict()
+    data["walls"]["top"] = {"shape": "sphere", "radius": data["walls"]["top"]["radius"]}
+    a, b = run_scene(punch), run_scene(Scene.model_validate(data))
+    assert a.status == b.status == "completed" and len(a) == len(b) > 1
+    for key in a.columns:
+        np.testing.assert_allclose(a[key], b[key], rtol=1e-12, atol=1e-12, err_msg=key)
