@@ -40,6 +40,21 @@ class MeshError(ValueError):
     """A mesh breaks the contract; the message names the cell, node or set and the problem."""
 
 
+def check_arrays(nodes, cells, element: str, dim: int, n_per: int) -> None:
+    """Nodes (n_nodes, dim) finite, cells (n_cells, n_per) naming existing nodes: the array
+    checks every mesh (a 2D section or a 3D solid) makes before its geometric ones."""
+    if nodes.ndim != 2 or nodes.shape[1] != dim:
+        raise MeshError(f"nodes must be (n_nodes, {dim}), got {nodes.shape}")
+    if not np.all(np.isfinite(nodes)):
+        raise MeshError(f"node {np.flatnonzero(~np.isfinite(nodes).all(1))[0]} not finite")
+    if cells.ndim != 2 or cells.shape[1] != n_per:
+        raise MeshError(f"{element} cells must be (n_cells, {n_per}), got {cells.shape}")
+    bad = np.flatnonzero(((cells < 0) | (cells >= len(nodes))).any(axis=1))
+    if bad.size:
+        raise MeshError(f"cell {bad[0]} names a node outside 0..{len(nodes) - 1}: "
+                        f"{cells[bad[0]]}")
+
+
 class Cells:
     """What every mesh (a 2D section or a 3D solid) says of its size: nodes, cells, repr."""
 
@@ -119,18 +134,7 @@ class Mesh(Cells, ABC):
             raise MeshError(f"{unused.size} node(s) not used by any cell, e.g. {unused[:5]}")
 
     def _check_arrays(self) -> None:
-        n_per = NODES_PER_CELL[self.element]
-        if self.nodes.ndim != 2 or self.nodes.shape[1] != 2:
-            raise MeshError(f"nodes must be (n_nodes, 2), got {self.nodes.shape}")
-        if not np.all(np.isfinite(self.nodes)):
-            raise MeshError(f"node {np.flatnonzero(~np.isfinite(self.nodes).all(1))[0]} not finite")
-        if self.cells.ndim != 2 or self.cells.shape[1] != n_per:
-            raise MeshError(f"{self.element} cells must be (n_cells, {n_per}), got "
-                            f"{self.cells.shape}")
-        bad = np.flatnonzero(((self.cells < 0) | (self.cells >= self.n_nodes)).any(axis=1))
-        if bad.size:
-            raise MeshError(f"cell {bad[0]} names a node outside 0..{self.n_nodes - 1}: "
-                            f"{self.cells[bad[0]]}")
+        check_arrays(self.nodes, self.cells, self.element, 2, NODES_PER_CELL[self.element])
 
     def _check_sets(self) -> None:
         named = [("node set", k, v) for k, v in self.node_sets.items()]

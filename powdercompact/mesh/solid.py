@@ -14,7 +14,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from powdercompact.elements import SOLID_FAMILIES, get_family
-from powdercompact.mesh.base import Cells, MeshError
+from powdercompact.mesh.base import Cells, MeshError, check_arrays
 
 SOLID_CELL_TYPES = {name: f.meshio_type for name, f in SOLID_FAMILIES.items()}
 
@@ -104,18 +104,7 @@ class SolidMesh(Cells, ABC):
                             f"{bad.size} such cell(s): {bad[:10]}")
 
     def _check_arrays(self) -> None:
-        n_per = get_family(self.element).n_nodes
-        if self.nodes.ndim != 2 or self.nodes.shape[1] != 3:
-            raise MeshError(f"nodes must be (n_nodes, 3), got {self.nodes.shape}")
-        if not np.all(np.isfinite(self.nodes)):
-            raise MeshError(f"node {np.flatnonzero(~np.isfinite(self.nodes).all(1))[0]} not finite")
-        if self.cells.ndim != 2 or self.cells.shape[1] != n_per:
-            raise MeshError(f"{self.element} cells must be (n_cells, {n_per}), got "
-                            f"{self.cells.shape}")
-        bad = np.flatnonzero(((self.cells < 0) | (self.cells >= self.n_nodes)).any(axis=1))
-        if bad.size:
-            raise MeshError(f"cell {bad[0]} names a node outside 0..{self.n_nodes - 1}: "
-                            f"{self.cells[bad[0]]}")
+        check_arrays(self.nodes, self.cells, self.element, 3, get_family(self.element).n_nodes)
 
     def _check_sets(self) -> None:
         width = get_family(self.element).face.n_nodes
