@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fd_tangent import central_difference_tangent
 
 from powdercompact.assembly.geometry import quadrature_geometry
 from powdercompact.assembly.loads import face_load, normal_pressure
@@ -268,14 +269,7 @@ def test_finite_strain_plastic_tangent_matches_central_difference(element, press
     f, K, resp = system.evaluate(u, state)
     assert np.mean(resp.state["alpha"] > 0.0) > 0.5
     K = K.toarray()
-    h = 1e-6 * np.max(np.abs(u))
-    K_fd = np.empty_like(K)
-    for j in range(system.n_dofs):
-        du = np.zeros_like(u)
-        du[j] = h
-        f_plus = system.evaluate(u + du, state, tangent=False)[0]
-        f_minus = system.evaluate(u - du, state, tangent=False)[0]
-        K_fd[:, j] = (f_plus - f_minus) / (2.0 * h)
+    K_fd = central_difference_tangent(system, u, state)
     assert np.linalg.norm(K - K_fd) <= 1e-6 * np.linalg.norm(K)
 
 
