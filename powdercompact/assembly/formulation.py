@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from powdercompact.assembly import compiled
 from powdercompact.assembly.gradient import contract, reduce2, reduce4
 from powdercompact.elements import pressure_basis
 
@@ -37,6 +38,18 @@ class ElementResponse:
     pressure: np.ndarray  # (e, q) volumetric stress p_h (Cauchy pressure sign: tension > 0)
 
 
+class _Transposed:
+    """B (e, q, l, c) laid out (e, q, c, l) for the compiled stiffness, made once per operator."""
+
+    def __init__(self):
+        self._B = self._BT = None
+
+    def __call__(self, B):
+        if self._B is not B:
+            self._BT, self._B = np.ascontiguousarray(B.transpose(0, 1, 3, 2)), B
+        return self._BT
+
+
 class _Flat:
     """B (e, q, l, c) laid out as (e, l, q c), made once per operator: the stiffness sum over
     q and c becomes one batched matmul, bitwise the einsum's result (its path ends in the same
@@ -54,17 +67,22 @@ class _Flat:
         return self._flat
 
 
-def _forces(B, P, dV, section):
+def _forces(B, P, dV, section, fast=False):
     """f_el = sum_q B_eqlc P_eqc dV_eq over the section's components c of P.
 
     Kept as the einsum (cached path): a matmul on B laid out (e, l, q c) is 4.5x cheaper but
     differs by round-off (2e-16), which moved one line-search decision of the level-3 uniaxial
-    run (1285 evaluations instead of 1284)."""
+    run (1285 evaluations instead of 1284). ``fast``: the compiled loop (assembly.compiled)."""
+    if fast:
+        return compiled.forces(B, np.ascontiguousarray(reduce2(P, section)), dV)
     return contract("eqlc,eqc,eq->el", B, reduce2(P, section), dV)
 
 
-def _stiffness(B, Bf, A, dV):
-    """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c)."""
+def _stiffness(B, Bf, A, dV, fast=None):
+    """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c).
+    ``fast``: B laid out (e, q, c, l) for the compiled loop (None: the batched matmul)."""
+    if fast is not None:
+        return compiled.stiffness(B, fast, np.ascontiguousarray(A), dV)
     BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
     n_e, n_q, n_l, n_c = BA.shape
     return np.matmul(BA.transpose(0, 2, 1, 3).reshape(n_e, n_l, n_q * n_c),
@@ -76,9 +94,10 @@ class DisplacementFormulation:
 
     name = "none"
 
-    def __init__(self, geom):
+    def __init__(self, geom, fast=False):
         self.geom = geom
-        self._flat = _Flat()
+        self.fast = fast
+        self._flat, self._BT = _Flat(), _Transposed()
 
     def response(self, B, H, mat_resp, material, kin, tangent=True):
         sec = self.geom.section
@@ -86,7 +105,7 @@ class DisplacementFormulation:
         dU, d2U = material.volumetric(theta, kin.finite)
         P = mat_resp.stress + dU[..., None, None] * dth
         Bf = self._flat(B)
-        fe = _forces(B, P, self.geom.dV, sec)
+        fe = _forces(B, P, self.geom.dV, sec, self.fast)
         ke = None
         if tangent:
             dthc = reduce2(dth, sec)
@@ -94,21 +113,22 @@ class DisplacementFormulation:
                 dthc[..., :, None] * dthc[..., None, :])
             if d2th is not None:
                 A = A + dU[..., None, None] * d2th
-            ke = _stiffness(B, Bf, A, self.geom.dV)
+            ke = _stiffness(B, Bf, A, self.geom.dV, self._BT(B) if self.fast else None)
         return ElementResponse(fe, ke, mat_resp.state, P, dU)
 
 
 class MixedFormulation:
     """Mixed element with a discontinuous pressure space (P0 or P1), condensed per element."""
 
-    def __init__(self, geom, points, kind):
+    def __init__(self, geom, points, kind, fast=False):
         self.name = kind
         self.geom = geom
+        self.fast = fast
         self.psi = pressure_basis(kind, points)  # (q, k)
         # M_kl = int psi_k psi_l dV (e, k, l), inverted once: the reference volume is fixed.
         M = np.einsum("qk,ql,eq->ekl", self.psi, self.psi, geom.dV)
         self.Minv = np.linalg.inv(M)
-        self._flat = _Flat()
+        self._flat, self._BT = _Flat(), _Transposed()
 
     def project(self, f):
         """L2 projection of point values f (e, q) onto the pressure space, at the points."""
@@ -123,24 +143,30 @@ class MixedFormulation:
         p_h = self.project(dU)
         P = mat_resp.stress + p_h[..., None, None] * dth
         Bf = self._flat(B)
-        fe = _forces(B, P, dV, sec)
+        fe = _forces(B, P, dV, sec, self.fast)
         ke = None
         if tangent:
             A = _material_tangent(mat_resp, sec)
             if d2th is not None:
                 A = A + p_h[..., None, None] * d2th
-            ke = _stiffness(B, Bf, A, dV)
+            ke = _stiffness(B, Bf, A, dV, self._BT(B) if self.fast else None)
+            Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
+            C = self.Minv @ Hm @ self.Minv  # (e, k, k)
+            if self.fast:
+                dthc = np.ascontiguousarray(reduce2(dth, sec))
+                return ElementResponse(fe, compiled.mixed_block(self.psi, dthc, B, dV, C, ke),
+                                       mat_resp.state, P, p_h)
             # K_vol = G^T M^-1 Hm M^-1 G with G_k(bf) = int psi_k dtheta:B_bf dV and
             # Hm_kl = int psi_k psi_l U''(theta_h) dV: the condensed dilatation/pressure block.
             G = contract("qk,eqc,eqlc,eq->ekl", self.psi, reduce2(dth, sec), B, dV)
-            Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
-            C = self.Minv @ Hm @ self.Minv  # (e, k, k)
             ke = ke + contract("ekl,ekj,ejm->elm", G, C, G)
         return ElementResponse(fe, ke, mat_resp.state, P, p_h)
 
 
-def make_formulation(kind, geom, points):
-    """'none' -> displacement-only; 'P0'/'P1' -> mixed with that pressure space."""
+def make_formulation(kind, geom, points, fast=False):
+    """'none' -> displacement-only; 'P0'/'P1' -> mixed with that pressure space. ``fast``: the
+    element sums by the compiled loops of assembly.compiled (the einsum forms are the
+    reference they are tested against)."""
     if kind == "none":
-        return DisplacementFormulation(geom)
-    return MixedFormulation(geom, points, kind)
+        return DisplacementFormulation(geom, fast)
+    return MixedFormulation(geom, points, kind, fast)

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from powdercompact.assembly.gradient import components
+from powdercompact.assembly import compiled
+from powdercompact.assembly.gradient import components, reduce2
 from powdercompact.materials.section import SECTION_COMPONENTS, block_inv_det
 
 I3 = np.eye(3)
@@ -20,7 +21,7 @@ class SmallStrain:
     name = "small"
     finite = False
 
-    def __init__(self, section=None, reduced=True):
+    def __init__(self, section=None, reduced=True, fast=False):
         self.section = section
 
     def update(self, material, H, state):
@@ -38,16 +39,20 @@ class FiniteStrain:
     In axisymmetry and plane strain F is a 2x2 block plus the hoop component: the material's
     ``update_section`` (when it has one) and the closed-form block inverse serve it
     (materials.section); ``reduced=False`` keeps the general 3x3 path (the reference).
+    ``fast``: J and its derivatives on the blocks by a compiled loop (assembly.compiled).
     """
 
     name = "finite"
     finite = True
 
-    def __init__(self, section=None, reduced=True):
+    def __init__(self, section=None, reduced=True, fast=False):
         self.section = section
         self.reduced = reduced and section in SECTION_COMPONENTS
+        self.fast = fast and self.reduced
 
     def update(self, material, H, state):
+        if self.fast and getattr(material, "compiled_section_update", False):
+            return material.update_section_compiled(I3 + H, state, self.section)
         if self.reduced and hasattr(material, "update_section"):
             return material.update_section(I3 + H, state, self.section)
         return material.update_finite(I3 + H, state)
@@ -57,6 +62,10 @@ class FiniteStrain:
 
         d2J/dF_ij dF_kl = J (F^-T_ij F^-T_kl - F^-T_kj F^-T_il): the derivative of dJ/dF = J F^-T.
         """
+        if self.fast:
+            Hc = np.ascontiguousarray(reduce2(H, section))
+            J, FinvT, d2J = compiled.block_jacobian(Hc, Hc.shape[-1])
+            return J, J[..., None, None] * FinvT, d2J
         F = I3 + H
         if self.reduced:
             Finv, J = block_inv_det(F)

@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from powdercompact.assembly import compiled
 from powdercompact.assembly.formulation import make_formulation
 from powdercompact.assembly.geometry import quadrature_geometry
-from powdercompact.assembly.gradient import displacement_gradient, gradient_operator
+from powdercompact.assembly.gradient import displacement_gradient, gradient_operator, to_full
 from powdercompact.assembly.kinematics import KINEMATICS
 from powdercompact.assembly.sparse import SparsePattern, element_dofs
 from powdercompact.elements import get_family
@@ -22,7 +23,7 @@ class MechanicalSystem:
     """Residual f_int(u) and consistent tangent K(u) for one mesh, from a converged state."""
 
     def __init__(self, mesh, material, *, section="axisymmetric", strain="finite",
-                 pressure="none", reduced=True):
+                 pressure="none", reduced=True, fast=True):
         self.mesh = mesh
         self.material = material
         self.family = get_family(mesh.element)
@@ -32,8 +33,11 @@ class MechanicalSystem:
         self.B = gradient_operator(self.geom)
         # reduced: the section's block algebra for the material (materials.section); False
         # keeps the general 3x3 path, the reference it is tested against.
-        self.kinematics = KINEMATICS[strain](section, reduced)
-        self.formulation = make_formulation(pressure, self.geom, points)
+        # fast: the element sums, J and (for the built-in J2) the material update by compiled
+        # loops (assembly.compiled, materials.j2_section_compiled); False: the numpy forms.
+        self.fast = fast
+        self.kinematics = KINEMATICS[strain](section, reduced, fast)
+        self.formulation = make_formulation(pressure, self.geom, points, fast)
         self.dim = self.geom.dim
         self.edofs = element_dofs(mesh.cells, self.dim)
         self.n_dofs = self.dim * len(mesh.nodes)
@@ -44,6 +48,8 @@ class MechanicalSystem:
 
     def gradient(self, u: np.ndarray) -> np.ndarray:
         """H (e, q, 3, 3) for a global displacement vector u (n_dofs,)."""
+        if self.fast:
+            return to_full(compiled.gradient_components(self.B, u[self.edofs]), self.geom.section)
         return displacement_gradient(self.B, u[self.edofs], self.geom.section)
 
     def evaluate(self, u, state, tangent=True):

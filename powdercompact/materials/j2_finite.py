@@ -11,7 +11,9 @@ import numpy as np
 
 from powdercompact.materials.base import MATERIALS, Response
 from powdercompact.materials.elastic import log_strain, piola_response
+from powdercompact.materials.j2_section_compiled import j2_section_update
 from powdercompact.materials.j2_small import (
+    YIELD_TOL,
     J2SmallStrain,
     radial_return,
     radial_return_principal,
@@ -100,6 +102,26 @@ class J2(J2SmallStrain):
         P = principal_stress_to_P(ret.s, trial)
         K = section_tangent(principal_tangent(ret.D3, ret.shear, trial), P, trial, section)
         return Response(P, K, {**state, "Cp_inv": Cp_inv_new, "alpha": ret.alpha}, section)
+
+    @property
+    def compiled_section_update(self) -> bool:
+        """Whether update_section_compiled serves this material: the linear law only (a
+        subclass with its own linearised_law, a power law say, takes the numpy path)."""
+        return type(self).linearised_law is J2SmallStrain.linearised_law
+
+    def update_section_compiled(self, F, state, section):
+        """update_section by one compiled loop over the points (materials.j2_section_compiled),
+        the same steps and yield test; the numpy update_section is its reference."""
+        shape = F.shape[:-2]
+        n = int(np.prod(shape))
+        n_c = 5 if section == "axisymmetric" else 4
+        P, K, Cp_inv, alpha = j2_section_update(
+            np.ascontiguousarray(F).reshape(n, 3, 3),
+            np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
+            np.ascontiguousarray(state["alpha"], dtype=float).reshape(n),
+            float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL, n_c)
+        new = {**state, "Cp_inv": Cp_inv.reshape(shape + (3, 3)), "alpha": alpha.reshape(shape)}
+        return Response(P.reshape(shape + (3, 3)), K.reshape(shape + (n_c, n_c)), new, section)
 
 
 def _plastic_update_section(trial, ret, Cp_inv):
