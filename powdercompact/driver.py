@@ -211,7 +211,8 @@ class Driver:
         if pen <= self.pen_tol:
             return
         wall = self.model.walls[label]
-        x0 = self.model.mesh.nodes[node] + self.cell.u.reshape(-1, 2)[node]
+        X = self.model.mesh.nodes
+        x0 = X[node] + self.cell.u.reshape(-1, X.shape[1])[node]
         g0 = max(float(wall.gap(x0[None], self.cell.positions[label])[0]), 0.0)
         res.converged = False
         res.retry_factor = float(np.clip((g0 + 0.5 * self.pen_tol) / (g0 + pen), 0.02, 0.95))

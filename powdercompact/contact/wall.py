@@ -22,18 +22,30 @@ AXIS_TOL = 1e-14  # a normal within this of an axis is that axis (no rotated fra
 
 
 def _unit(v, what: str, label: str) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64).reshape(2)
-    norm = float(np.linalg.norm(v))
+    """v / |v| for a non-zero vector of 2 components (r, z) or 3 (x, y, z)."""
+    v = np.asarray(v, dtype=np.float64).ravel()
+    norm = float(np.linalg.norm(v)) if v.size in (2, 3) else 0.0
     if not np.isfinite(norm) or norm == 0.0:
-        raise ValueError(f"wall {label!r}: {what} must be a non-zero vector (r, z), got {v}")
+        raise ValueError(f"wall {label!r}: {what} must be a non-zero vector (r, z) or (x, y, z), "
+                         f"got {v}")
     return v / norm
+
+
+def _dot_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a . b of (n, d) arrays, summed component by component in order (in 2D the
+    same operations, so the same bits, as a[:, 0] b[:, 0] + a[:, 1] b[:, 1])."""
+    out = a[:, 0] * b[:, 0]
+    for k in range(1, a.shape[1]):
+        out = out + a[:, k] * b[:, k]
+    return out
 
 
 class ContactWall(Declares, ABC):
     """A rigid surface acting on candidate surface nodes (the body lies on the side g > 0).
 
-    gap(x): signed distance of the points x (n, 2) from the wall, >= 0 open;
-    normal(x): unit normal (n, 2) of the wall at the points' projections, pointing into the
+    gap(x): signed distance of the points x (n, dim) from the wall, >= 0 open (dim = 2 for the
+    sections (r, z), 3 for section "3d" (x, y, z): the length of ``direction``);
+    normal(x): unit normal (n, dim) of the wall at the points' projections, pointing into the
     body, so the wall pushes an active node with a force lambda n, lambda >= 0;
     dgap_dposition(x): dg/ds at fixed x, how a unit move of the wall opens the gap;
     curved: whether n depends on x (the hold is then re-linearised in every Newton iteration).
@@ -52,6 +64,11 @@ class ContactWall(Declares, ABC):
         self.candidates = np.asarray(candidates, dtype=np.int64)
         self.position = float(position)
         self.direction = _unit(direction, "direction", label)
+
+    @property
+    def dim(self) -> int:
+        """Components of a point: 2 (r, z) or 3 (x, y, z)."""
+        return len(self.direction)
 
     @abstractmethod
     def gap(self, x: np.ndarray, position: float | None = None) -> np.ndarray:
@@ -73,14 +90,16 @@ class ContactWall(Declares, ABC):
     def normal_forces(self, f_int: np.ndarray, nodes: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Force each node pushes onto the wall (> 0 compressive), lambda = n . f_int, from the
         internal forces (equal to the wall's reaction at a held node); x: current positions of
-        every node (n_nodes, 2)."""
+        every node (n_nodes, dim)."""
         nodes = np.asarray(nodes, dtype=np.int64)
-        f = f_int.reshape(-1, 2)[nodes]
-        n = self.normal(x[nodes])
-        return n[:, 0] * f[:, 0] + n[:, 1] * f[:, 1]
+        f = f_int.reshape(-1, self.dim)[nodes]
+        return _dot_rows(self.normal(x[nodes]), f)
 
     def tangent(self, x: np.ndarray) -> np.ndarray:
-        """Unit tangent (n, 2) of the wall at x: the normal turned by +90 degrees."""
+        """Unit tangent (n, 2) of the wall at x: the normal turned by +90 degrees (a section's
+        wall; a surface in 3D has no one tangent)."""
+        if self.dim != 2:
+            raise ValueError(f"{self.describe()}: a 3D wall has a tangent plane, not a tangent")
         n = self.normal(x)
         return np.stack([-n[:, 1], n[:, 0]], axis=1)
 
@@ -118,21 +137,34 @@ class PlaneWall(ContactWall):
 
     ``normal`` (into the body) may point anywhere; ``direction`` defaults to -normal (the wall
     moves along its normal). The unit cell's flat walls are instances: top n = (0, -1), s = H;
-    lateral n = (-1, 0), s = R.
+    lateral n = (-1, 0), s = R. A normal of three components (x, y, z) makes a plane of
+    section "3d" (the cubic cell's walls n = -e_x, -e_y, -e_z); origin defaults to 0.
     """
 
     name = "plane"
+    sections = ("axisymmetric", "plane_strain", "3d")
 
-    def __init__(self, label, candidates, position, normal=(0.0, -1.0), origin=(0.0, 0.0),
+    def __init__(self, label, candidates, position, normal=(0.0, -1.0), origin=None,
                  direction=None):
         n = _unit(normal, "normal", label)
         super().__init__(label, candidates, position, -n if direction is None else direction)
+        if len(self.direction) != len(n):
+            raise ValueError(f"wall {label!r}: direction {tuple(self.direction)} and normal "
+                             f"{tuple(n)} must have the same number of components")
         if float(n @ self.direction) >= 0.0:
             raise ValueError(f"wall {label!r}: direction {tuple(self.direction)} must point "
                              f"away from the body (against the normal {tuple(n)})")
         # an axis normal is kept exact so that the held dof is the global one
         self.n = np.where(np.abs(n) < AXIS_TOL, 0.0, n)
-        self.origin = np.asarray(origin, dtype=np.float64).reshape(2)
+        self.origin = (np.zeros(len(n)) if origin is None
+                       else np.asarray(origin, dtype=np.float64).reshape(len(n)))
+
+    def check_section(self, section: str) -> None:
+        """A plane of (r, z) exists in the two sections, one of (x, y, z) in "3d"."""
+        super().check_section(section)
+        if (section == "3d") != (self.dim == 3):
+            raise ValueError(f"wall {self.label!r}: a normal of {self.dim} components does not "
+                             f"fit section {section!r} (3 components for \"3d\", else 2)")
 
     @classmethod
     def facing(cls, label, candidates, position, normal, **params):
@@ -140,6 +172,8 @@ class PlaneWall(ContactWall):
 
     @property
     def axis(self):
+        if self.dim != 2:
+            return None
         if self.n[1] == 0.0 and self.origin[0] == 0.0:
             return "r"
         if self.n[0] == 0.0 and self.origin[1] == 0.0:
@@ -151,20 +185,20 @@ class PlaneWall(ContactWall):
         return self.origin + s * self.direction
 
     def gap(self, x, position=None):
-        x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
-        p = self._ref(position)
-        return self.n[0] * (x[:, 0] - p[0]) + self.n[1] * (x[:, 1] - p[1])
+        x = np.asarray(x, dtype=np.float64).reshape(-1, self.dim)
+        n = np.broadcast_to(self.n, x.shape)
+        return _dot_rows(n, x - self._ref(position))
 
     def normal(self, x):
-        return np.broadcast_to(self.n, (len(np.atleast_2d(x)), 2)).copy()
+        return np.broadcast_to(self.n, (len(np.atleast_2d(x)), self.dim)).copy()
 
     def dgap_dposition(self, x):
         return np.full(len(np.atleast_2d(x)), -float(self.n @ self.direction))
 
     def touching_position(self, x):
         """n . (x - o) / (n . d), largest over the points (the plane comes from outside)."""
-        x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
-        a = self.n[0] * (x[:, 0] - self.origin[0]) + self.n[1] * (x[:, 1] - self.origin[1])
+        x = np.asarray(x, dtype=np.float64).reshape(-1, self.dim)
+        a = _dot_rows(np.broadcast_to(self.n, x.shape), x - self.origin)
         return float((a / float(self.n @ self.direction)).max())
 
 

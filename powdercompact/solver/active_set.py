@@ -30,7 +30,8 @@ class ActiveSetOptions:
 @dataclass
 class _Hold:
     """How the held nodes of one wall are constrained: dof per node and its mode
-    (0: a global dof, coefficient n_k; 1: the node's own normal frame; 2: a given frame)."""
+    (0: a global dof, coefficient n_k; 1: the node's own normal frame; 2: a given frame);
+    dofs are dim node + k, dim the number of components a node has (2 or 3)."""
 
     wall: object
     nodes: np.ndarray
@@ -43,14 +44,16 @@ def _hold(wall, nodes, X, u_lin, frames):
     curved wall; a plane is linear in u, so its targets come from the reference positions).
     New normal frames are added to ``frames``."""
     x = X[nodes] + u_lin
+    dim = X.shape[1]
     g, n = wall.gap(x), wall.normal(x)
     lin = np.broadcast_to(u_lin, x.shape)
     framed = np.fromiter((i in frames for i in nodes.tolist()), dtype=bool, count=len(nodes))
-    aligned = ~framed & ((n[:, 0] == 0.0) | (n[:, 1] == 0.0))
+    # along an axis: a unit normal with a single non-zero component (in 2D: either is zero)
+    aligned = ~framed & ((n != 0.0).sum(axis=1) == 1)
     own = ~framed & ~aligned
-    k = np.where(n[:, 1] == 0.0, 0, 1)
+    k = np.argmax(n != 0.0, axis=1) if dim == 3 else np.where(n[:, 1] == 0.0, 0, 1)
     rows = np.arange(len(nodes))
-    dofs = 2 * nodes + np.where(aligned, k, 0)
+    dofs = dim * nodes + np.where(aligned, k, 0)
     mode = np.where(aligned, 0, 1)
     vals = np.where(aligned, lin[rows, k] - g / np.where(aligned, n[rows, k], 1.0),
                     np.einsum("ij,ij->i", n, lin) - g)
@@ -63,18 +66,19 @@ def _hold(wall, nodes, X, u_lin, frames):
         if abs(abs(proj[kj]) - 1.0) > FRAME_TOL:
             raise ValueError(f"{wall.describe()}: its normal {tuple(n[j])} at node {i} is not "
                              "an axis of the node's frame (another condition holds it)")
-        dofs[j], mode[j], vals[j] = 2 * i + kj, 2, (frames[i] @ lin[j])[kj] - g[j] / proj[kj]
+        dofs[j], mode[j], vals[j] = dim * i + kj, 2, (frames[i] @ lin[j])[kj] - g[j] / proj[kj]
     return _Hold(wall, nodes, dofs, mode), vals
 
 
 def _corrections(hold, X, u, frames):
     """(n,) how far each held component of a curved wall must still move at u (-g / n_k in
     the component's direction); refreshes the node's own normal frames in ``frames``."""
-    x = X[hold.nodes] + u.reshape(-1, 2)[hold.nodes]
+    dim = X.shape[1]
+    x = X[hold.nodes] + u.reshape(-1, dim)[hold.nodes]
     g, n = hold.wall.gap(x), hold.wall.normal(x)
     out = np.empty(len(hold.nodes))
     for j, i in enumerate(hold.nodes.tolist()):
-        k = int(hold.dofs[j] - 2 * i)
+        k = int(hold.dofs[j] - dim * i)
         if hold.mode[j] == 1:
             frames[i] = normal_frame(n[j])
             out[j] = -g[j]
@@ -89,7 +93,7 @@ def contact_constraints(base, walls, active, X, u0) -> Constraints:
     u0 and re-linearised by Newton through ``relinearise``)."""
     frames = dict(base.frames)
     dofs, vals, holds = [base.dofs], [base.values], []
-    u_nodes = u0.reshape(-1, 2)
+    u_nodes = u0.reshape(-1, X.shape[1])
     for w in walls:
         nodes = np.asarray(active[w.label], dtype=np.int64)
         if not len(nodes):
@@ -118,7 +122,7 @@ def contact_constraints(base, walls, active, X, u0) -> Constraints:
 
 def _update(walls, active, X, u, f_int, opt, penetration):
     """New active sets, and whether anything changed; records how deep entering nodes were."""
-    x = X + u.reshape(-1, 2)
+    x = X + u.reshape(-1, X.shape[1])
     changed = False
     new = {}
     forces = {w.label: w.normal_forces(f_int, active[w.label], x) for w in walls}

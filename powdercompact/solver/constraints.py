@@ -1,10 +1,11 @@
 """Prescribed displacement components, in nodal frames where a condition is not along an axis.
 
-A node's frame R (2 x 2, orthogonal) gives its local components v = R u_node; a constraint
-fixes one local component (dof 2 node + k). Nodes without a frame keep the global axes, so the
-symmetry conditions and the unit cell's flat walls constrain global dofs exactly as they did
-before frames existed; a tilted plane or a curved wall holds its node's normal component in a
-frame whose first axis is the wall normal (docs/theory.md section 8, "Rotated nodal frames").
+A node's frame R (d x d orthogonal, d = 2 in the sections, 3 in "3d") gives its local
+components v = R u_node; a constraint fixes one local component (dof d node + k). Nodes
+without a frame keep the global axes, so the symmetry conditions and the unit cell's flat
+walls constrain global dofs exactly as they did before frames existed; a tilted plane or a
+curved wall holds its node's normal component in a frame whose first axis is the wall normal
+(docs/theory.md section 8, "Rotated nodal frames").
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ import scipy.sparse as sp
 
 @dataclass
 class Constraints:
-    """Constrained components ``dofs`` (2 node + local k) and their targets ``values``.
+    """Constrained components ``dofs`` (d node + local k) and their targets ``values``.
 
-    frames: node -> R (2, 2), v_node = R u_node (absent: the global axes);
+    frames: node -> R (d, d), v_node = R u_node (absent: the global axes);
     relinearise: for a nonlinear condition (a curved wall), u -> (frames, corrections): the
     frames at u and how far each constrained component must still move (zero once met).
     """
@@ -39,11 +40,13 @@ class Constraints:
         if not frames:
             return None
         nodes = np.fromiter(frames, dtype=np.int64, count=len(frames))
-        R = np.stack([frames[k] for k in nodes.tolist()])  # (m, 2, 2)
-        rows = (2 * nodes[:, None, None] + np.arange(2)[None, :, None]).repeat(2, axis=2)
-        cols = (2 * nodes[:, None, None] + np.arange(2)[None, None, :]).repeat(2, axis=1)
+        R = np.stack([frames[k] for k in nodes.tolist()])  # (m, d, d)
+        d = R.shape[1]
+        rows = (d * nodes[:, None, None] + np.arange(d)[None, :, None]).repeat(d, axis=2)
+        cols = (d * nodes[:, None, None] + np.arange(d)[None, None, :]).repeat(d, axis=1)
         keep = np.ones(n_dofs, dtype=bool)
-        keep[2 * nodes], keep[2 * nodes + 1] = False, False
+        for k in range(d):
+            keep[d * nodes + k] = False
         eye = np.nonzero(keep)[0]
         data = np.concatenate([R.ravel(), np.ones(len(eye))])
         r = np.concatenate([rows.ravel(), eye])
@@ -52,5 +55,14 @@ class Constraints:
 
 
 def normal_frame(n: np.ndarray) -> np.ndarray:
-    """The frame whose first axis is the unit normal n and second its tangent (-n_z, n_r)."""
-    return np.array([[n[0], n[1]], [-n[1], n[0]]])
+    """The frame whose first axis is the unit normal n: in 2D the second is its tangent
+    (-n_z, n_r); in 3D the rows (n, t1, n x t1), t1 the unit part of the axis least aligned
+    with n normal to n (a right-handed orthonormal frame, det = +1)."""
+    if len(n) == 2:
+        return np.array([[n[0], n[1]], [-n[1], n[0]]])
+    n = np.asarray(n, dtype=np.float64)
+    e = np.zeros(3)
+    e[int(np.argmin(np.abs(n)))] = 1.0
+    t1 = e - (e @ n) * n
+    t1 /= np.linalg.norm(t1)
+    return np.stack([n, t1, np.cross(n, t1)])

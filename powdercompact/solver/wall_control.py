@@ -27,7 +27,7 @@ def wall_stiffness(system, base, walls, cell, count):
     _, K, _ = system.evaluate(cell.u, cell.material)
     labels = [k for k in walls if len(cell.active[k])]
     X = system.mesh.nodes
-    x = X + cell.u.reshape(-1, 2)
+    x = X + cell.u.reshape(-1, X.shape[1])
     cons = contact_constraints(base, [walls[k] for k in labels], cell.active, X, cell.u)
     rot = cons.rotation(system.n_dofs)
     if rot is not None:
@@ -56,7 +56,7 @@ def _held(wall, nodes, x, frames):
     for j, i in enumerate(np.asarray(nodes).tolist()):
         proj = frames[i] @ n[j] if i in frames else n[j]
         k = int(np.argmax(np.abs(proj)))
-        dofs[j], c[j] = 2 * i + k, proj[k]
+        dofs[j], c[j] = x.shape[1] * i + k, proj[k]
     return dofs, c, wall.dgap_dposition(x[nodes])
 
 
@@ -76,7 +76,7 @@ def unload(system, base, walls, cell, f_int, step, count, cutback, describe, tol
     state = {"f_int": f_int}
 
     def loads_now():
-        x = X + cell.u.reshape(-1, 2)
+        x = X + cell.u.reshape(-1, X.shape[1])
         return {k: float(w.normal_forces(state["f_int"], cell.active[k], x).sum())
                 for k, w in walls.items()}
 
@@ -141,7 +141,7 @@ def _touch_open_walls(X, walls, cell):
     """A wall left with no node in contact is moved back onto the particle and holds the node
     it touches, with zero force: the unloaded sphere keeps touching its walls (docs/theory.md
     section 8, "Force control"), so that re-loading starts from a closed contact."""
-    x = X + cell.u.reshape(-1, 2)
+    x = X + cell.u.reshape(-1, X.shape[1])
     for k, w in walls.items():
         if len(cell.active[k]) == 0:
             i = int(np.argmin(w.gap(x[w.candidates])))
