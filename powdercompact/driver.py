@@ -254,11 +254,12 @@ class Driver:
         if path.force_controlled:
             return self.unload()
         m = self.model
-        missing = set(path.walls) - set(m.walls)
+        labels = m.wall_labels(path.walls)  # the model's walls for the path's (lateral: x, y)
+        missing = set(labels) - set(m.walls)
         if missing:
             raise ValueError(f"{path.describe()} drives walls {sorted(missing)} "
                              "that this model does not have")
-        self.engage(path.walls)
+        self.engage(labels)
         start = tuple(map(float, resume["start"])) if resume is not None else self._strains()
         # a restart inside the stage keeps the stage's own start (its density included)
         rho0 = (float(resume["start_density"]) if resume is not None and "start_density" in resume

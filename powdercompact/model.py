@@ -70,6 +70,10 @@ class UnitCellModel:
         for w in self.walls.values():
             w.check_section(section)
 
+    def wall_labels(self, names) -> tuple[str, ...]:
+        """This model's walls standing for a load path's wall ``names``: the same names."""
+        return tuple(names)
+
     # -- the unit cell's names: strains <-> wall positions, and its measures ---------------------
     def positions(self, path, start, t) -> dict:
         """Wall positions {label: H or R} at control t of ``path`` from start = (Er0, Ez0)."""

@@ -16,9 +16,11 @@ INWARD = {"top": (0.0, -1.0), "lateral": (-1.0, 0.0)}
 # The history columns each of the unit cell's walls adds, per section (docs/scene.md).
 WALL_COLUMNS = {
     "top": {"axisymmetric": ("delta_z_R0", "a_R0", "pz_sy", "Az_A0"),
-            "plane_strain": ("delta_z_R0", "a_R0", "pz_sy")},
+            "plane_strain": ("delta_z_R0", "a_R0", "pz_sy"),
+            "3d": ("delta_z_R0", "a_R0", "pz_sy", "Az_A0")},
     "lateral": {"axisymmetric": ("delta_r_R0", "b_R0", "pr_sy", "Ar_A0"),
-                "plane_strain": ("delta_r_R0", "b_R0")},
+                "plane_strain": ("delta_r_R0", "b_R0"),
+                "3d": ("delta_r_R0", "b_R0", "pr_sy", "px_sy", "py_sy", "Ax_A0", "Ay_A0")},
 }
 FULL_DENSITY = 0.999  # the pores count as closed: below the level-3 mesh's volume error (9.5e-4)
 
@@ -26,12 +28,17 @@ FULL_DENSITY = 0.999  # the pores count as closed: below the level-3 mesh's volu
 def particle_volume(R0: float, section: str) -> float:
     """The exact particle's volume in the quadrant's cell (the upper half): (2/3) pi R0^3 for
     the sphere (axisymmetric, per full revolution), pi R0^2 / 4 per unit thickness for the
-    cylinder (plane strain)."""
+    cylinder (plane strain), pi R0^3 / 6 for the octant of the cubic cell ("3d")."""
+    if section == "3d":
+        return math.pi * R0**3 / 6.0
     return (2.0 / 3.0) * math.pi * R0**3 if section == "axisymmetric" else math.pi * R0**2 / 4.0
 
 
 def cell_volume(R: float, H: float, section: str) -> float:
-    """The cell's volume over the quadrant: pi R^2 H (axisymmetric), R H (plane strain)."""
+    """The cell's volume over the quadrant: pi R^2 H (axisymmetric), R H (plane strain), R^2 H
+    for the octant of the cubic cell with equal lateral walls ("3d")."""
+    if section == "3d":
+        return R**2 * H
     return math.pi * R**2 * H if section == "axisymmetric" else R * H
 
 
@@ -45,8 +52,9 @@ def density_at(Er: float, Ez: float, section: str = "axisymmetric", fill: float 
 
 def density_rate(dEr: float, dEz: float, section: str = "axisymmetric") -> float:
     """d ln(density) along the strain direction (dEr, dEz) (per unit of it): -(2 dEr + dEz) for
-    the sphere's cell, -(dEr + dEz) for the cylinder's (the logarithm of eq. 1)."""
-    return -(2.0 * dEr + dEz) if section == "axisymmetric" else -(dEr + dEz)
+    the sphere's cell (and the cubic cell, Ex = Ey = Er), -(dEr + dEz) for the cylinder's (the
+    logarithm of eq. 1)."""
+    return -(2.0 * dEr + dEz) if section != "plane_strain" else -(dEr + dEz)
 
 
 def mean_and_deviatoric(Sz, Sr):

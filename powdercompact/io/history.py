@@ -25,6 +25,10 @@ HISTORY_COLUMNS = (
     "Sz_sy", "Sr_sy", "Sm_sy", "S_sy", "Az_A0", "Ar_A0", "As", "newton_iterations",
     "attempts", "newton_runs", "factorisations", "evaluations",
 )
+# The cubic cell's per-axis columns (section "3d"), written after As.
+SOLID_COLUMNS = ("Ex", "Ey", "Sx_sy", "Sy_sy", "px_sy", "py_sy", "Ax_A0", "Ay_A0")
+_AT = HISTORY_COLUMNS.index("newton_iterations")
+ALL_COLUMNS = HISTORY_COLUMNS[:_AT] + SOLID_COLUMNS + HISTORY_COLUMNS[_AT:]
 # The solver's counters (solver.counters) per increment, rejected attempts included.
 COUNTER_COLUMNS = ("attempts", "newton_runs", "factorisations", "evaluations")
 INTEGER_COLUMNS = frozenset({"step", "newton_iterations", *COUNTER_COLUMNS})
@@ -39,7 +43,7 @@ def _part(path: Path) -> Path:
 
 
 class HistoryWriter:
-    """Write ``columns`` (a subset of HISTORY_COLUMNS, kept in that order) row by row.
+    """Write ``columns`` (a subset of ALL_COLUMNS, kept in that order) row by row.
 
     Use as a context manager, or call ``close(success=...)`` yourself; leaving the block
     through an exception closes it unsuccessfully.
@@ -51,11 +55,11 @@ class HistoryWriter:
         run restarted from a checkpoint; later rows, written after it, are dropped). The kept
         rows are in ``kept`` (column arrays)."""
         columns = list(columns)
-        unknown = [c for c in columns if c not in HISTORY_COLUMNS]
+        unknown = [c for c in columns if c not in ALL_COLUMNS]
         if unknown or not columns:
             raise ValueError(f"history columns must be a non-empty subset of "
-                             f"{', '.join(HISTORY_COLUMNS)}; unknown: {', '.join(unknown)}")
-        self.columns = tuple(c for c in HISTORY_COLUMNS if c in columns)
+                             f"{', '.join(ALL_COLUMNS)}; unknown: {', '.join(unknown)}")
+        self.columns = tuple(c for c in ALL_COLUMNS if c in columns)
         self.path = Path(path)
         self.part = _part(self.path)
         self.rows = 0

@@ -37,8 +37,8 @@ import os
 import numpy as np
 
 from powdercompact.io.history import (
+    ALL_COLUMNS,
     COUNTER_COLUMNS,
-    HISTORY_COLUMNS,
     INTEGER_COLUMNS,
     HistoryWriter,
 )
@@ -50,18 +50,25 @@ ALWAYS = ("step", "Ez", "Er", "density", "H_R0", "R_R0", "Sz_sy", "newton_iterat
 DERIVED = {"delta_z_R0": lambda m: 1.0 - float(m["H_R0"]),
            "delta_r_R0": lambda m: 1.0 - float(m["R_R0"])}
 AXISYMMETRIC_ONLY = ("Sr_sy", "Sm_sy", "S_sy", "As")
+# the cubic cell (section "3d") adds its lateral strains and the stresses on x and y
+SOLID_ALWAYS = (*AXISYMMETRIC_ONLY, "Ex", "Ey", "Sx_sy", "Sy_sy")
+
+
+ZERO_WITHOUT_WALL = ("Sr_sy", "Sz_sy", "Sx_sy", "Sy_sy")
 
 
 def history_columns(walls, section: str) -> tuple[str, ...]:
     """The history columns a run with these walls and this section writes (docs/scene.md order)."""
-    if section not in SECTIONS:
-        raise ValueError(f"unknown section {section!r}; allowed: {', '.join(SECTIONS)}")
+    if section not in (*SECTIONS, "3d"):
+        raise ValueError(f"unknown section {section!r}; allowed: {', '.join(SECTIONS)}, 3d")
     cols = set(ALWAYS)
     for w in walls:
         cols.update(WALL_COLUMNS[w][section])
     if section == "axisymmetric":
         cols.update(AXISYMMETRIC_ONLY)
-    return tuple(c for c in HISTORY_COLUMNS if c in cols)
+    if section == "3d":
+        cols.update(SOLID_ALWAYS)
+    return tuple(c for c in ALL_COLUMNS if c in cols)
 
 
 def history_row(inc, columns) -> dict[str, float]:
@@ -78,7 +85,7 @@ def history_row(inc, columns) -> dict[str, float]:
         elif c in DERIVED:
             row[c] = DERIVED[c](m)
         else:
-            row[c] = float(m.get(c, 0.0 if c in ("Sr_sy", "Sz_sy") else math.nan))
+            row[c] = float(m.get(c, 0.0 if c in ZERO_WITHOUT_WALL else math.nan))
     return row
 
 
@@ -94,7 +101,7 @@ class HistoryObserver:
                  keep_rows: int | None = None, row_stages=()):
         """``keep_rows`` (a restarted run): continue the existing ``history.csv.part`` after
         its first ``keep_rows`` rows (whose stage numbers are ``row_stages``)."""
-        self.columns = tuple(c for c in HISTORY_COLUMNS if c in set(columns))
+        self.columns = tuple(c for c in ALL_COLUMNS if c in set(columns))
         self.rows: dict[str, list] = {c: [] for c in self.columns}
         self.stages: list[int] = []
         self.writer = None

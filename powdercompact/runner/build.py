@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 
+from powdercompact.cubicmodel import CubicCellModel
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
-from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, read_mesh
+from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, SphereOctant, read_mesh
 from powdercompact.model import UnitCellModel
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions
@@ -28,6 +29,8 @@ def build_mesh(scene):
     g, m = scene.geometry, scene.mesh
     if g.kind in ("sphere", "cylinder"):
         return QuarterDisk(g.radius, m.level, m.element, m.grading)
+    if g.kind == "sphere3d":
+        return SphereOctant(g.radius, m.level, m.element, m.grading)
     if g.kind == "rectangle":
         return _rectangle_mesh(g, m)
     return _file_mesh(g.file, m.element)
@@ -104,8 +107,13 @@ def build_material(scene):
 
 def build_model(scene):
     """The UnitCellModel of a scene: mesh, material, section, strain, pressure, walls and the
-    shape of each wall given a [walls.<label>] table (the registered class and its keys)."""
+    shape of each wall given a [walls.<label>] table (the registered class and its keys); a
+    sphere3d scene the CubicCellModel of its array (plane walls only)."""
 
+    if scene.geometry.kind == "sphere3d":
+        return CubicCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
+                              strain=scene.kinematics.strain, pressure=scene.mesh.pressure,
+                              walls=scene.walls(), array=scene.geometry.array)
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                          section=scene.geometry.section, strain=scene.kinematics.strain,
                          pressure=scene.mesh.pressure, walls=scene.walls(),

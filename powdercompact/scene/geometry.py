@@ -8,19 +8,23 @@ from typing import Literal
 from pydantic import Field, ValidationInfo, model_validator
 
 from powdercompact.elements.pressure import MIXED_PAIRS as ELEMENT_PRESSURE
+from powdercompact.elements.pressure import SOLID_MIXED_PAIRS
 from powdercompact.scene.base import _Table
 
 # Element/pressure pairs of the mixed (hybrid) elements; pressure "none" goes with any element.
-MIXED_PAIRS = set(ELEMENT_PRESSURE.items())
-DEFAULT_PRESSURE = {"Q4": "P0", "Q8": "P1", "Q9": "P1", "T6": "P0", "T3": "none"}
+MIXED_PAIRS = set(ELEMENT_PRESSURE.items()) | set(SOLID_MIXED_PAIRS.items())
+DEFAULT_PRESSURE = {"Q4": "P0", "Q8": "P1", "Q9": "P1", "T6": "P0", "T3": "none",
+                    "H8": "P0", "H27": "P1"}
+SOLID_ELEMENTS = tuple(SOLID_MIXED_PAIRS)
 # The [mesh] keys each built-in geometry uses; a mesh file brings its own nodes.
 MESH_KEYS_USED = {"sphere": ("level", "grading"), "cylinder": ("level", "grading"),
-                  "rectangle": ("nx", "ny"), "mesh": ()}
+                  "rectangle": ("nx", "ny"), "mesh": (), "sphere3d": ("level", "grading")}
 
 
 class Geometry(_Table):
-    kind: Literal["sphere", "cylinder", "rectangle", "mesh"] = "sphere"
-    section: Literal["axisymmetric", "plane_strain"] | None = None
+    kind: Literal["sphere", "cylinder", "rectangle", "mesh", "sphere3d"] = "sphere"
+    section: Literal["axisymmetric", "plane_strain", "3d"] | None = None
+    array: Literal["simple_cubic"] | None = None
     radius: float = Field(1.0, ge=1e-6, le=1e6)
     width: float | None = Field(None, ge=1e-6, le=1e6)
     height: float | None = Field(None, ge=1e-6, le=1e6)
@@ -35,7 +39,16 @@ class Geometry(_Table):
 
     def _section_problems(self) -> list[str]:
         """Resolve the default section; refuse a sphere in plane strain and vice versa."""
-        default = {"sphere": "axisymmetric", "cylinder": "plane_strain"}.get(self.kind)
+        default = {"sphere": "axisymmetric", "cylinder": "plane_strain",
+                   "sphere3d": "3d"}.get(self.kind)
+        if self.kind == "sphere3d" and self.array is None:
+            self.array = "simple_cubic"
+        elif self.kind != "sphere3d" and self.array is not None:
+            return [f'array: only for kind = "sphere3d" (kind is "{self.kind}")']
+        if self.kind == "sphere3d" and self.section not in (None, "3d"):
+            return ['section: a sphere3d cell is solved in 3D; its section is "3d"']
+        if self.kind != "sphere3d" and self.section == "3d":
+            return [f'section: "3d" is the section of kind = "sphere3d" (kind is "{self.kind}")']
         if self.section is None:
             if default is None:
                 return [f'section: required for kind = "{self.kind}"; '
@@ -78,7 +91,7 @@ class Geometry(_Table):
 
 
 class MeshSpec(_Table):
-    element: Literal["Q4", "Q8", "Q9", "T3", "T6"] = "Q4"
+    element: Literal["Q4", "Q8", "Q9", "T3", "T6", "H8", "H27"] = "Q4"
     pressure: Literal["none", "P0", "P1"] | None = None
     level: int = Field(3, ge=0, le=6)
     grading: float = Field(4.0, ge=1, le=20)

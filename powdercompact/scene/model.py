@@ -12,7 +12,13 @@ from powdercompact.materials import MATERIALS
 from powdercompact.scene.accuracy import Accuracy, accuracy_problems
 from powdercompact.scene.base import _given, _Table
 from powdercompact.scene.errors import SceneError, _nested, describe
-from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
+from powdercompact.scene.geometry import (
+    DEFAULT_PRESSURE,
+    MESH_KEYS_USED,
+    SOLID_ELEMENTS,
+    Geometry,
+    MeshSpec,
+)
 from powdercompact.scene.material import Kinematics, MaterialSpec
 from powdercompact.scene.output import Output
 from powdercompact.scene.plugins import owners
@@ -83,12 +89,28 @@ class Scene(_Table):
     def _across_tables(self, info: ValidationInfo) -> Scene:
         if self.scene.name is None:
             self.scene.name = (info.context or {}).get("stem") or "scene"
-        problems = accuracy_problems(self)
+        problems = self._element_problems() + accuracy_problems(self)
         problems += (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
                      + self._frame_problems())
         if problems:
             raise ValueError("\n".join(problems))
         return self
+
+    def _element_problems(self) -> list[str]:
+        """A 3D cell takes hexahedra (default H8 with its pressure), the 2D kinds do not."""
+        solid = self.geometry.kind == "sphere3d"
+        if solid and not _given(self.mesh, "element"):
+            self.mesh.element = "H8"
+            if not _given(self.mesh, "pressure"):
+                self.mesh.pressure = DEFAULT_PRESSURE["H8"]
+        hexa = self.mesh.element in SOLID_ELEMENTS
+        if solid and not hexa:
+            return [f'[mesh] element: kind = "sphere3d" is meshed with hexahedra; allowed: '
+                    f'{", ".join(SOLID_ELEMENTS)} (got {self.mesh.element!r})']
+        if hexa and not solid:
+            return [f'[mesh] element: {self.mesh.element!r} is a hexahedron, for kind = '
+                    f'"sphere3d" (kind is "{self.geometry.kind}"); allowed: Q4, Q8, Q9, T3, T6']
+        return []
 
     def _idle_mesh_keys(self) -> list[str]:
         """A [mesh] key that the geometry ignores is refused rather than silently unused."""

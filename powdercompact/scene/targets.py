@@ -17,7 +17,7 @@ from powdercompact.scene.stages import Stage
 from powdercompact.unitcell import FULL_DENSITY, density_at
 
 # Sz / (sigma_y density) of homogeneous frictionless compression, by section
-UNIAXIAL_LIMIT = {"axisymmetric": 1.0, "plane_strain": 2.0 / math.sqrt(3.0)}
+UNIAXIAL_LIMIT = {"axisymmetric": 1.0, "plane_strain": 2.0 / math.sqrt(3.0), "3d": 1.0}
 
 
 class _Path:
