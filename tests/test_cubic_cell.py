@@ -155,3 +155,34 @@ def test_proportional_triaxial_straining():
     assert m["Ex"] == pytest.approx(-0.03 / math.tan(1.4 * math.pi), rel=1e-9)
     assert m["Sx"] == pytest.approx(m["Sy"], rel=1e-6)
     assert 0 < m["Sx"] < m["Sz"]
+
+
+# --------------------------------------------------------------------------- 4. VTK frames
+
+def test_vtk_frames_of_the_octant_and_the_mirrored_sphere(tmp_path):
+    """A uniaxial run to Ez = -0.01 with frames: the octant series holds the deformed octant
+    (points X + u, six stress components), the sphere series its 8 reflections, every cell of
+    them right-handed (det J > 0 at every Gauss point), symmetric about the three planes."""
+    import meshio  # lazy: only this test reads files back
+
+    from powdercompact.mesh.solid import jacobian_determinants
+    from powdercompact.runner import run_scene
+
+    s = Scene.model_validate({
+        "geometry": {"kind": "sphere3d"}, "mesh": {"level": 0}, "material": MATERIAL,
+        "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.01}]},
+        "output": {"vtk_at_Ez": [-0.01]}})
+    run_scene(s, tmp_path)
+    octant = meshio.read(tmp_path / "vtk" / "octant_000000.vtu")
+    sphere = meshio.read(tmp_path / "vtk" / "sphere_000000.vtu")
+    assert (tmp_path / "vtk" / "octant.pvd").exists() and (tmp_path / "vtk" / "sphere.pvd").exists()
+    model = build_model(s)
+    u = octant.point_data["displacement"]
+    assert np.allclose(octant.points, model.mesh.nodes + u, rtol=0, atol=1e-14)
+    assert octant.cell_data["stress"][0].shape == (len(model.mesh.cells), 6)
+    assert len(sphere.cells[0].data) == 8 * len(model.mesh.cells)
+    assert jacobian_determinants(sphere.points, sphere.cells[0].data, "H8").min() > 0
+    assert np.allclose(sphere.points.min(axis=0), -sphere.points.max(axis=0), atol=1e-14)
+    assert octant.field_data["Ez"][0] == pytest.approx(-0.01, abs=1e-9)
+    status = octant.point_data["contact_status"]
+    assert set(np.unique(status)) == {0, 4}  # only the wall normal to z (bit 2)

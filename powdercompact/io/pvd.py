@@ -13,7 +13,7 @@ from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open
 from powdercompact.io.revolve import write_revolved
-from powdercompact.io.vtk_frames import Frame, write_vtu
+from powdercompact.io.vtk_frames import Frame, write_mesh, write_vtu
 
 
 def write_pvd(path: str | os.PathLike, entries: list[tuple[float, str]]) -> Path:
@@ -80,5 +80,13 @@ class PvdSeries:
                 if self.revolve is None else
                 write_revolved(frame, self.directory / file, self.revolve, deformed=self.deformed))
         self.entries.append((float(frame.time), file))
+        write_pvd(self.pvd_path, self.entries)
+        return path
+
+    def write_mesh(self, mesh, time: float) -> Path:
+        """Write the next frame given as a meshio mesh (a 3D cell's), then the collection."""
+        file = f"{self.name}_{len(self.entries):06d}.vtu"
+        path = write_mesh(mesh, self.directory / file)
+        self.entries.append((float(time), file))
         write_pvd(self.pvd_path, self.entries)
         return path

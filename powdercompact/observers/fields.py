@@ -198,3 +198,31 @@ def frame_fields(inc, fields=FIELDS) -> tuple[dict, dict]:
     if "eff_plastic_strain" in fields:
         cell["eff_plastic_strain"] = eff_plastic_strain(inc)
     return point, cell
+
+
+# -- the 3D cells ----------------------------------------------------------------------------------
+
+def solid_fields(inc, fields=FIELDS) -> tuple[dict, dict]:
+    """(point_data, cell_data) of a 3D cell's increment: ``stress`` (e, 6) as (xx, yy, zz, xy,
+    yz, xz), ``von_mises``, ``pressure``, ``eff_plastic_strain`` as in 2D, and
+    ``contact_status`` the sum of 1, 2, 4 for a node held by the wall normal to x, y, z
+    (``contact_pressure`` is a section field: not written in 3D)."""
+    point, cell = {}, {}
+    if "contact_status" in fields:
+        status = np.zeros(len(inc.model.mesh.nodes), dtype=np.int64)
+        for bit, label in enumerate("xyz"):
+            status[inc.cell.active.get(label, [])] += 1 << bit
+        point["contact_status"] = status
+    if {"stress", "von_mises", "pressure"} & set(fields):
+        sigma, w = cauchy_stress(inc), current_weights(inc)
+        if "stress" in fields:
+            s = cell_average(sigma, w)
+            cell["stress"] = np.stack([s[:, 0, 0], s[:, 1, 1], s[:, 2, 2], s[:, 0, 1],
+                                       s[:, 1, 2], s[:, 0, 2]], axis=-1)
+        if "von_mises" in fields:
+            cell["von_mises"] = cell_average(von_mises(sigma), w)
+        if "pressure" in fields:
+            cell["pressure"] = cell_average(mean_pressure(sigma), w)
+    if "eff_plastic_strain" in fields:
+        cell["eff_plastic_strain"] = eff_plastic_strain(inc)
+    return point, cell

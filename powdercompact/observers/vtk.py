@@ -21,10 +21,13 @@ import copy
 import os
 from pathlib import Path
 
+import numpy as np
+
 from powdercompact.io.pvd import PvdSeries
-from powdercompact.io.vtk_frames import FRAME_MEASURES, Frame
+from powdercompact.io.vtk_frames import FRAME_MEASURES, Frame, measures_field_data
+from powdercompact.io.vtk_solid import mirrored_sphere, solid_mesh
 from powdercompact.mesh.base import CELL_TYPES
-from powdercompact.observers.fields import FIELDS, frame_fields
+from powdercompact.observers.fields import FIELDS, frame_fields, solid_fields
 from powdercompact.observers.history import history_row
 from powdercompact.solver.landing import Target
 
@@ -52,6 +55,18 @@ def increment_frame(inc, fields=FIELDS) -> Frame:
         measures=history_row(inc, FRAME_MEASURES),  # as history.csv has them
         outlines={k: v for k, v in outlines.items() if v is not None},
     )
+
+
+def solid_frame(inc, fields=FIELDS):
+    """The octant of a 3D cell at ``inc`` as a meshio mesh (deformed; time -Ez, the measures
+    Ez, Er, density as field data, as a section frame has them)."""
+    model = inc.model
+    point, cell = solid_fields(inc, fields)
+    field_data = {"TimeValue": [-float(inc.measures["Ez"])], "deformed": [1],
+                  **measures_field_data(history_row(inc, FRAME_MEASURES))}
+    return solid_mesh(model.mesh.nodes, inc.cell.u.reshape(-1, 3), model.mesh.cells,
+                      model.mesh.element, point, cell,
+                      {k: np.asarray(v) for k, v in field_data.items()})
 
 
 def _outline(wall, position, R0):
@@ -124,6 +139,8 @@ class VtkObserver:
             raise RuntimeError("VtkObserver called after close()")
         if not self.asked or not self.due(inc):
             return None
+        if inc.model.section == "3d":
+            return self._write_solid(inc)
         frame = increment_frame(inc, self.fields)
         self._open(inc.model)
         path = self.section.write(frame)
@@ -132,8 +149,23 @@ class VtkObserver:
         self.frames.append((frame.time, path))
         return path
 
+    def _write_solid(self, inc) -> Path:
+        """A 3D cell's frame: the octant (series "octant") and the mirrored sphere ("sphere")."""
+        mesh = solid_frame(inc, self.fields)
+        self._open(inc.model)
+        time = -float(inc.measures["Ez"])
+        path = self.section.write_mesh(mesh, time)
+        self.solid.write_mesh(mirrored_sphere(mesh, inc.model.mesh.element), time)
+        self.frames.append((time, path))
+        return path
+
     def _open(self, model) -> None:
         if self.section is not None:
+            return
+        if model.section == "3d":  # the octant and the whole sphere, mirrored
+            self.directory.mkdir(parents=True, exist_ok=True)
+            self.section = PvdSeries(self.directory, "octant", resume=self.resume)
+            self.solid = PvdSeries(self.directory, "sphere", resume=self.resume)
             return
         if self.revolve and model.section != "axisymmetric":
             raise ValueError("revolve needs an axisymmetric model, not " + repr(model.section))
