@@ -9,6 +9,8 @@ held dofs 3 n + k, 3 x 3 rotated nodal frames; numbers in docs/theory.md section
 3. The same cube turned by a general rotation, with the symmetry planes and the wall turned
    with it (every boundary node in a 3 x 3 frame, the wall's own nodes in normal frames): the
    axis-aligned displacements rotated, the same wall force.
+4. (slow) 3D Hertz: the sphere octant pressed against one plane wall normal to z; the contact
+   radius and the centre pressure against Hertz's a(F) and p0(F) within 3 %.
 """
 
 from __future__ import annotations
@@ -16,13 +18,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from powdercompact.assembly.loads import face_load, normal_pressure
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.contact import PlaneWall
-from powdercompact.materials import J2
-from powdercompact.mesh import Box
+from powdercompact.elements import get_family
+from powdercompact.materials import J2, LinearElastic
+from powdercompact.mesh import Box, SphereOctant
 from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.constraints import Constraints, normal_frame
 from powdercompact.solver.newton import NewtonOptions
+from powdercompact.unitcell import contact_extent
 
 SY, E_CUBE = 1.0, 1000.0
 
@@ -146,3 +151,54 @@ def test_turned_cube_upset_by_turned_wall_matches_the_aligned_one():
         scale = np.abs(u0).max()
         assert np.abs(u0.reshape(-1, 3) @ Q.T - u1.reshape(-1, 3)).max() <= 1e-9 * scale
         assert f1 == pytest.approx(f0, rel=1e-9)
+
+
+# ------------------------------------------------------------------------- 4. 3D Hertz
+
+def meridian_extent(mesh, x, wall, held, plane, along):
+    """Contact half-width along the surface meridian in the plane x_plane = 0, the coordinate
+    ``along`` measured from the pole (unitcell.contact_extent: g^(2/3) to zero)."""
+    ns = mesh.node_sets
+    nodes = np.intersect1d(ns["surface"], ns[f"{'xyz'[plane]}0"])
+    nodes = nodes[np.argsort(x[nodes, along])]
+    return contact_extent(x[nodes, along], wall.gap(x[nodes]), np.isin(nodes, held))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delta", [0.01, 0.02])
+def test_sphere_octant_hertz_contact_radius_and_pressure(delta):
+    """Linear elastic sphere (E = 1, nu = 0.3, R = 1, small strain) on rollers, the plane wall
+    z = 1 - delta: the octant is a quarter of one contact of a sphere pressed between two rigid
+    plates. H27/P1 octant at level 1, grading 20 towards the poles, radial grading 3 (7395
+    dofs; 50-70 s each on the loaded machine). Hertz (Johnson 1985, eqs. 4.22-4.23), F the
+    whole contact's force (4 times the octant's), E* = E / (1 - nu^2): a = (3 F R / (4 E*))^(1/3),
+    p0 = 3 F / (2 pi a^2). The contact radius (the geometric mean of the half-widths on the two
+    meridians x = 0, y = 0, found between nodes) and the pole's pressure (its contact force over
+    its consistent tributary area, int N_pole dA) within 3 % of them. Measured: a +2.3 % and
+    +2.6 %, p0 -0.2 % and -0.6 % at delta = 0.01 and 0.02 (a = 0.105, 0.149)."""
+    E, nu = 1.0, 0.3
+    mesh = SphereOctant(1.0, level=1, element="H27", grading=20.0, radial_grading=3.0)
+    system = MechanicalSystem(mesh, LinearElastic(E, nu), section="3d", strain="small",
+                              pressure="P1")
+    wall = PlaneWall("top", mesh.node_sets["surface"], 1.0 - delta, normal=(0.0, 0.0, -1.0))
+    res = solve_with_contact(system, np.zeros(system.n_dofs), system.initial_state(),
+                             rollers(mesh), [wall], {"top": np.zeros(0, dtype=np.int64)},
+                             newton_options=NewtonOptions(tol=1e-10, force_floor=1e-10))
+    assert res.converged, res.message
+    x = mesh.nodes + res.u.reshape(-1, 3)
+    held = res.active["top"]
+    lam = wall.normal_forces(res.f_int, held, x)
+    F = 4.0 * float(lam.sum())
+    a = np.sqrt(meridian_extent(mesh, x, wall, held, 0, 1)
+                * meridian_extent(mesh, x, wall, held, 1, 0))
+    pole = int(mesh.node_sets["pole_z"][0])
+    tributary = face_load(mesh.nodes, mesh.face_sets["surface"], get_family("H27").face,
+                          normal_pressure(1.0))
+    p0 = float(lam[held == pole][0]) / abs(tributary[3 * pole + 2])
+    E_star = E / (1.0 - nu**2)
+    a_hertz = (3.0 * F / (4.0 * E_star)) ** (1.0 / 3.0)
+    p0_hertz = 3.0 * F / (2.0 * np.pi * a_hertz**2)
+    print(f"delta {delta}: held {len(held)}, a {a:.5f} ({a / a_hertz - 1:+.4f}), "
+          f"p0 {p0:.5f} ({p0 / p0_hertz - 1:+.4f}), F {F:.4e}")
+    assert a == pytest.approx(a_hertz, rel=0.03)
+    assert p0 == pytest.approx(p0_hertz, rel=0.03)
