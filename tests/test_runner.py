@@ -83,7 +83,12 @@ def equal_histories(a: dict, b: dict, tol: float) -> None:
 
 # -- every example scene ---------------------------------------------------------------------
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+# a 3D example (kind = "sphere3d", its own level) runs in about 30 s: slow
+RUNS = [pytest.param(p, marks=pytest.mark.slow) if 'kind = "sphere3d"' in p.read_text() else p
+        for p in EXAMPLES]
+
+
+@pytest.mark.parametrize("path", RUNS, ids=[p.stem for p in EXAMPLES])
 def test_example_scene_runs(path):
     scene = example(path)
     h = run_scene(scene)
@@ -94,8 +99,8 @@ def test_example_scene_runs(path):
     assert h.info["iterations"] == int(h["newton_iterations"].sum())
     H, R = h["H_R0"], h["R_R0"]
     fill = build_model(scene).fill  # the meshed particle's volume over the exact one
-    expected = fill * ((2 / 3) / (R**2 * H) if scene.geometry.section == "axisymmetric"
-                       else (math.pi / 4) / (R * H))
+    expected = fill * {"axisymmetric": (2 / 3) / (R**2 * H), "3d": (math.pi / 6) / (R**2 * H),
+                       "plane_strain": (math.pi / 4) / (R * H)}[scene.geometry.section]
     np.testing.assert_allclose(h["density"], expected, rtol=1e-12)
     np.testing.assert_allclose(h["Ez"], np.log(H), rtol=1e-12, atol=1e-15)
     for number, stage in enumerate(scene.stages, 1):
