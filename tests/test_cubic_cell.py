@@ -186,3 +186,24 @@ def test_vtk_frames_of_the_octant_and_the_mirrored_sphere(tmp_path):
     assert octant.field_data["Ez"][0] == pytest.approx(-0.01, abs=1e-9)
     status = octant.point_data["contact_status"]
     assert set(np.unique(status)) == {0, 4}  # only the wall normal to z (bit 2)
+
+
+@pytest.mark.slow
+def test_unload_and_reload_the_cubic_cell():
+    """Closed die to Ez = -0.03, unload (force control of the three walls to zero,
+    solver.wall_control in 3D), reload to -0.035 (level 0, about 10 s): every wall load falls
+    below 1e-6 of its peak and the reload starts from the unloaded state."""
+    from powdercompact.runner import run_scene
+
+    s = Scene.model_validate({
+        "geometry": {"kind": "sphere3d"}, "mesh": {"level": 0}, "material": MATERIAL,
+        "load": {"stage": [{"kind": "closed_die", "to_Ez": -0.03}, {"kind": "unload"},
+                           {"kind": "closed_die", "to_Ez": -0.035}]}})
+    h = run_scene(s)
+    assert h.status == "completed"
+    unloaded = np.flatnonzero(h.stages == 2)[-1]
+    for k in ("Sz_sy", "Sx_sy", "Sy_sy"):
+        peak = h[k][h.stages == 1].max()
+        assert peak > 0 and abs(h[k][unloaded]) <= 1e-6 * h["Sz_sy"][h.stages == 1].max()
+    assert h["Ez"][unloaded] > -0.03  # elastic spring-back
+    assert h["Ez"][-1] == pytest.approx(-0.035, abs=1e-12)
