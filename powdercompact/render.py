@@ -209,7 +209,8 @@ def frame_title(field: str | None, frame: Frame) -> str:
 
 def _draw_solid(pv, plotter, mesh: meshio.Mesh, field, clim=None):
     grid = _scalar_grid(pv, mesh, field)
-    cut = grid.clip(normal=(0.0, 1.0, 0.0), origin=(0.0, 0.0, 0.0))  # keeps y <= 0
+    # a whole solid is cut open (keeps y <= 0); an octant (y >= 0, a 3D cell's) is drawn whole
+    cut = grid.clip(normal=(0.0, 1.0, 0.0), origin=(0.0, 0.0, 0.0)) if grid.bounds[2] < 0 else grid
     kwargs = {"scalars": field, "preference": "point", "cmap": "viridis"} if field else {}
     if field:
         values = np.concatenate([np.ravel(v) for v in mesh.cell_data.get(field, [])]

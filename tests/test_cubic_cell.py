@@ -159,6 +159,29 @@ def test_proportional_triaxial_straining():
 
 # --------------------------------------------------------------------------- 4. VTK frames
 
+def vtk_run(tmp_path):
+    """The level-0 cell, uniaxial to Ez = -0.01 with a frame there, run into tmp_path."""
+    from powdercompact.runner import run_scene  # lazy: the scene tests need no runner
+
+    s = Scene.model_validate({
+        "geometry": {"kind": "sphere3d"}, "mesh": {"level": 0}, "material": MATERIAL,
+        "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.01}]},
+        "output": {"vtk_at_Ez": [-0.01]}})
+    run_scene(s, tmp_path)
+    return s
+
+
+@pytest.mark.slow
+def test_render_of_a_3d_run(tmp_path):
+    """`powdercompact render` of a 3D run: the octant drawn whole, the sphere cut open."""
+    from powdercompact.render import render_run  # lazy: pyvista
+
+    vtk_run(tmp_path)
+    pngs = render_run(tmp_path)
+    assert sorted(p.name for p in pngs) == ["octant.png", "sphere.png"]
+    assert all(p.stat().st_size > 1000 for p in pngs)
+
+
 def test_vtk_frames_of_the_octant_and_the_mirrored_sphere(tmp_path):
     """A uniaxial run to Ez = -0.01 with frames: the octant series holds the deformed octant
     (points X + u, six stress components), the sphere series its 8 reflections, every cell of
@@ -166,13 +189,8 @@ def test_vtk_frames_of_the_octant_and_the_mirrored_sphere(tmp_path):
     import meshio  # lazy: only this test reads files back
 
     from powdercompact.mesh.solid import jacobian_determinants
-    from powdercompact.runner import run_scene
 
-    s = Scene.model_validate({
-        "geometry": {"kind": "sphere3d"}, "mesh": {"level": 0}, "material": MATERIAL,
-        "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.01}]},
-        "output": {"vtk_at_Ez": [-0.01]}})
-    run_scene(s, tmp_path)
+    s = vtk_run(tmp_path)
     octant = meshio.read(tmp_path / "vtk" / "octant_000000.vtu")
     sphere = meshio.read(tmp_path / "vtk" / "sphere_000000.vtu")
     assert (tmp_path / "vtk" / "octant.pvd").exists() and (tmp_path / "vtk" / "sphere.pvd").exists()
