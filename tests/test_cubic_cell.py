@@ -225,3 +225,47 @@ def test_unload_and_reload_the_cubic_cell():
         assert peak > 0 and abs(h[k][unloaded]) <= 1e-6 * h["Sz_sy"][h.stages == 1].max()
     assert h["Ez"][unloaded] > -0.03  # elastic spring-back
     assert h["Ez"][-1] == pytest.approx(-0.035, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_resume_of_a_killed_3d_run_repeats_its_history(tmp_path):
+    """A 3D run (closed die, level 0, restart checkpoint every 3 increments) killed after 7
+    increments and continued by ``run --resume`` ends with the straight run's history.csv,
+    byte for byte (about 20 s)."""
+    import json
+
+    from powdercompact.cli import main
+    from powdercompact.io.runinfo import read_run_json
+    from powdercompact.runner import execute
+
+    text = ('[geometry]\nkind = "sphere3d"\n[mesh]\nlevel = 0\n[material]\nmodel = "j2"\n'
+            'E = 1000.0\nnu = 0.3\nsigma_y = 1.0\n[[load.stage]]\nkind = "closed_die"\n'
+            'to_Ez = -0.03\n[output]\ncheckpoint_every = 3\n')
+    scene_file = tmp_path / "cell.toml"
+    scene_file.write_text(text)
+    assert main(["run", str(scene_file), "--out", str(tmp_path / "straight"), "--quiet"]) == 0
+    history = (tmp_path / "straight" / "history.csv").read_bytes()
+
+    class Kill(BaseException):
+        pass
+
+    real = execute.Progress
+
+    class Killing(real):
+        def __call__(self, inc):
+            super().__call__(inc)
+            if inc.cell.step >= 7:
+                raise Kill
+
+    out = tmp_path / "killed"
+    execute.Progress = Killing
+    try:
+        with pytest.raises(Kill):
+            main(["run", str(scene_file), "--out", str(out), "--quiet"])
+    finally:
+        execute.Progress = real
+    info = read_run_json(out / "run.json")
+    info["status"] = "running"  # as SIGKILL leaves it
+    (out / "run.json").write_text(json.dumps(info))
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet", "--resume"]) == 0
+    assert (out / "history.csv").read_bytes() == history
