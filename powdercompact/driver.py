@@ -211,7 +211,8 @@ class Driver:
         if pen <= self.pen_tol:
             return
         wall = self.model.walls[label]
-        x0 = self.model.mesh.nodes[node] + self.cell.u.reshape(-1, 2)[node]
+        X = self.model.mesh.nodes
+        x0 = X[node] + self.cell.u.reshape(-1, X.shape[1])[node]
         g0 = max(float(wall.gap(x0[None], self.cell.positions[label])[0]), 0.0)
         res.converged = False
         res.retry_factor = float(np.clip((g0 + 0.5 * self.pen_tol) / (g0 + pen), 0.02, 0.95))
@@ -253,11 +254,12 @@ class Driver:
         if path.force_controlled:
             return self.unload()
         m = self.model
-        missing = set(path.walls) - set(m.walls)
+        labels = m.wall_labels(path.walls)  # the model's walls for the path's (lateral: x, y)
+        missing = set(labels) - set(m.walls)
         if missing:
             raise ValueError(f"{path.describe()} drives walls {sorted(missing)} "
                              "that this model does not have")
-        self.engage(path.walls)
+        self.engage(labels)
         start = tuple(map(float, resume["start"])) if resume is not None else self._strains()
         # a restart inside the stage keeps the stage's own start (its density included)
         rho0 = (float(resume["start_density"]) if resume is not None and "start_density" in resume
