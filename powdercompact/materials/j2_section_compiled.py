@@ -29,13 +29,15 @@ def _log_dd2(l1, l2):
 
 @njit(cache=True, nogil=True)
 def _matmul(A, B, out):
-    """out = A B for small matrices (BLAS calls cost more than the product at this size)."""
+    """out = A B for small matrices (BLAS calls cost more than the product at this size); the
+    exact zeros of A (about half of T, R and C) are skipped, which leaves every sum the same."""
+    out[:] = 0.0
     for i in range(A.shape[0]):
-        for j in range(B.shape[1]):
-            acc = 0.0
-            for k in range(A.shape[1]):
-                acc += A[i, k] * B[k, j]
-            out[i, j] = acc
+        for k in range(A.shape[1]):
+            a = A[i, k]
+            if a != 0.0:
+                for j in range(B.shape[1]):
+                    out[i, j] += a * B[k, j]
 
 
 @njit(cache=True, nogil=True)
