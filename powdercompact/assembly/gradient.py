@@ -9,15 +9,21 @@ cheaper.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from powdercompact.elements.generated import GRADIENT_COORDINATES, gradient_entries
 
 
+@functools.cache
 def components(section) -> tuple[np.ndarray, np.ndarray]:
-    """Row and column indices (i, j) of the components of H that the section can make non-zero."""
+    """Row and column indices (i, j) of the components of H that the section can make non-zero
+    (found once per section: every evaluation indexes with them; the arrays are read-only)."""
     pairs = sorted({(i, j) for _, i, j, _ in gradient_entries(section)})
-    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    ci, cj = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    ci.flags.writeable = cj.flags.writeable = False
+    return ci, cj
 
 
 def gradient_operator(geom) -> np.ndarray:
