@@ -48,6 +48,19 @@ def test_a_law_of_its_own_takes_the_numpy_path():
     assert not Softer(E, NU, SY).compiled_section_update
 
 
+def _assert_same_evaluation(mesh, dim, **kind):
+    """f, K and state of the compiled and the numpy system at one plastic state, to REL."""
+    material = J2(1000.0, 0.3, 1.0)
+    fast, ref = (MechanicalSystem(mesh, material, fast=flag, **kind) for flag in (True, False))
+    u = _deformed(mesh, dim)
+    state = ref.initial_state()
+    (f1, K1, r1), (f2, K2, r2) = fast.evaluate(u, state), ref.evaluate(u, state)
+    assert r2.state["alpha"].max() > 0
+    assert rel(f1, f2) <= REL and rel(K1.toarray(), K2.toarray()) <= REL
+    for key in r2.state:
+        assert rel(r1.state[key], r2.state[key]) <= REL, key
+
+
 def _deformed(mesh, dim):
     rng = np.random.default_rng(22)
     u = np.zeros(dim * len(mesh.nodes))
@@ -67,28 +80,12 @@ SYSTEMS = [
 
 @pytest.mark.parametrize("element, pressure, section, strain", SYSTEMS)
 def test_compiled_system_equals_numpy(element, pressure, section, strain):
-    mesh = QuarterDisk(1.0, level=1, element=element)
-    material = J2(1000.0, 0.3, 1.0)
-    fast, ref = (MechanicalSystem(mesh, material, section=section, strain=strain,
-                                  pressure=pressure, fast=flag) for flag in (True, False))
-    u = _deformed(mesh, 2)
-    state = ref.initial_state()
-    (f1, K1, r1), (f2, K2, r2) = fast.evaluate(u, state), ref.evaluate(u, state)
-    assert r2.state["alpha"].max() > 0
-    assert rel(f1, f2) <= REL and rel(K1.toarray(), K2.toarray()) <= REL
-    for key in r2.state:
-        assert rel(r1.state[key], r2.state[key]) <= REL, key
+    _assert_same_evaluation(QuarterDisk(1.0, level=1, element=element), 2, section=section,
+                            strain=strain, pressure=pressure)
 
 
 @pytest.mark.parametrize("element, pressure", [("H8", "P0"), ("H27", "P1")])
 def test_compiled_sums_serve_hexahedra(element, pressure):
     """3D: the element sums are compiled (nine components), the material takes its 3x3 path."""
-    mesh = Box(divisions=(2, 2, 2), element=element)
-    material = J2(1000.0, 0.3, 1.0)
-    fast, ref = (MechanicalSystem(mesh, material, section="3d", strain="finite",
-                                  pressure=pressure, fast=flag) for flag in (True, False))
-    u = _deformed(mesh, 3)
-    state = ref.initial_state()
-    (f1, K1, _), (f2, K2, r2) = fast.evaluate(u, state), ref.evaluate(u, state)
-    assert r2.state["alpha"].max() > 0
-    assert rel(f1, f2) <= REL and rel(K1.toarray(), K2.toarray()) <= REL
+    _assert_same_evaluation(Box(divisions=(2, 2, 2), element=element), 3, section="3d",
+                            strain="finite", pressure=pressure)

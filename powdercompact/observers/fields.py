@@ -187,17 +187,25 @@ def frame_fields(inc, fields=FIELDS) -> tuple[dict, dict]:
         point["contact_status"] = contact_status(inc)
     if "contact_pressure" in fields:
         point["contact_pressure"] = contact_pressure(inc)
+    cell |= _cell_fields(inc, fields, stress_components)  # stress (e, 4)
+    return point, cell
+
+
+def _cell_fields(inc, fields, layout) -> dict:
+    """The cell averages asked for among stress (laid out by ``layout`` from (e, 3, 3)),
+    von_mises, pressure and eff_plastic_strain; the stresses are computed only when asked."""
+    cell = {}
     if {"stress", "von_mises", "pressure"} & set(fields):
         sigma, w = cauchy_stress(inc), current_weights(inc)  # (e, q, 3, 3), (e, q)
         if "stress" in fields:
-            cell["stress"] = stress_components(cell_average(sigma, w))  # (e, 4)
+            cell["stress"] = layout(cell_average(sigma, w))
         if "von_mises" in fields:
             cell["von_mises"] = cell_average(von_mises(sigma), w)
         if "pressure" in fields:
             cell["pressure"] = cell_average(mean_pressure(sigma), w)
     if "eff_plastic_strain" in fields:
         cell["eff_plastic_strain"] = eff_plastic_strain(inc)
-    return point, cell
+    return cell
 
 
 # -- the 3D cells ----------------------------------------------------------------------------------
@@ -213,16 +221,11 @@ def solid_fields(inc, fields=FIELDS) -> tuple[dict, dict]:
         for bit, label in enumerate("xyz"):
             status[inc.cell.active.get(label, [])] += 1 << bit
         point["contact_status"] = status
-    if {"stress", "von_mises", "pressure"} & set(fields):
-        sigma, w = cauchy_stress(inc), current_weights(inc)
-        if "stress" in fields:
-            s = cell_average(sigma, w)
-            cell["stress"] = np.stack([s[:, 0, 0], s[:, 1, 1], s[:, 2, 2], s[:, 0, 1],
-                                       s[:, 1, 2], s[:, 0, 2]], axis=-1)
-        if "von_mises" in fields:
-            cell["von_mises"] = cell_average(von_mises(sigma), w)
-        if "pressure" in fields:
-            cell["pressure"] = cell_average(mean_pressure(sigma), w)
-    if "eff_plastic_strain" in fields:
-        cell["eff_plastic_strain"] = eff_plastic_strain(inc)
+    cell |= _cell_fields(inc, fields, _solid_stress_components)
     return point, cell
+
+
+def _solid_stress_components(s: np.ndarray) -> np.ndarray:
+    """(e, 6) as (xx, yy, zz, xy, yz, xz) from (e, 3, 3)."""
+    return np.stack([s[:, 0, 0], s[:, 1, 1], s[:, 2, 2], s[:, 0, 1], s[:, 1, 2], s[:, 0, 2]],
+                    axis=-1)
