@@ -488,7 +488,8 @@ def summary(scene: Scene) -> list[str]:
     shape = (f", {g.width:g} x {g.height:g}" if g.kind == "rectangle" else
              f", file {g.file}" if g.kind == "mesh" else "")
     mesh = {"rectangle": f"{m.nx} x {m.ny}", "mesh": "from file"}.get(
-        g.kind, f"level {m.level}, grading {m.grading:g}")
+        g.kind, f"level {m.level}, grading {m.grading:g}" + (
+            f", surface x{m.surface_refinement}" if m.surface_refinement > 1 else ""))
     stages = [f"  {n}. {s.load_path().describe()}"
               + (f" to {s.stop[0][3:]} = {s.stop[1]:g}" if s.stop
                  else " to zero load" if s.path_class.force_controlled else "")

@@ -9,6 +9,7 @@ from powdercompact.mesh.octant import ShellOctant, SphereOctant
 from powdercompact.mesh.quarter_disk import QuarterDisk
 from powdercompact.mesh.rectangle import Rectangle
 from powdercompact.mesh.solid import SolidMesh, SolidMeshFile
+from powdercompact.mesh.surface_layer import SurfaceLayerDisk
 
 __all__ = [
     "Box",
@@ -22,6 +23,7 @@ __all__ = [
     "SolidMesh",
     "SolidMeshFile",
     "SphereOctant",
+    "SurfaceLayerDisk",
     "read_mesh",
     "to_meshio",
     "write_mesh",

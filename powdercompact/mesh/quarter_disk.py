@@ -127,12 +127,18 @@ class QuarterDisk(Mesh):
             "surface": np.concatenate([below[-1, :], above[-2::-1, -1]]),
             "axis": np.concatenate([above[0, ::-1], core[0, -2::-1]]),
         }
-        # renumber: surface nodes last, in order of angle, so their sorted ids follow the arc
-        rest = np.setdiff1d(np.arange(len(nodes)), seqs["surface"])
-        order = np.concatenate([rest, seqs["surface"]])
-        new = np.empty_like(order)
-        new[order] = np.arange(len(order))
-        seqs = {k: new[v] for k, v in seqs.items()}
-        node_sets = dict(seqs, pole=seqs["surface"][-1:], equator=seqs["surface"][:1])
-        edge_sets = {k: chain_edges(v, self.element) for k, v in seqs.items()}
-        return nodes[order], new[cells], node_sets, edge_sets
+        return surface_last(nodes, cells, seqs, self.element)
+
+
+def surface_last(nodes, cells, seqs, element):
+    """(nodes, cells, node_sets, edge_sets) renumbered so that the surface nodes come last, in
+    order of angle (their sorted ids follow the arc: the unit cell reads them so), from the
+    ordered boundary node rows ``seqs`` ("symmetry", "surface", "axis")."""
+    rest = np.setdiff1d(np.arange(len(nodes)), seqs["surface"])
+    order = np.concatenate([rest, seqs["surface"]])
+    new = np.empty_like(order)
+    new[order] = np.arange(len(order))
+    seqs = {k: new[v] for k, v in seqs.items()}
+    node_sets = dict(seqs, pole=seqs["surface"][-1:], equator=seqs["surface"][:1])
+    edge_sets = {k: chain_edges(v, element) for k, v in seqs.items()}
+    return nodes[order], new[cells], node_sets, edge_sets

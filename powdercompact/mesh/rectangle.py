@@ -54,21 +54,28 @@ def grid_mesh(X: np.ndarray, element: str) -> tuple[np.ndarray, np.ndarray, np.n
     if s == 2:
         local += [(i0 + 1, j0), (i0 + 2, j0 + 1), (i0 + 1, j0 + 2), (i0, j0 + 1), (i0 + 1, j0 + 1)]
     q = np.stack([grid[i, j] for i, j in local], axis=1)  # (cell, 4 or 9) quad9-local order
-    nodes = X.reshape(-1, 2).copy()
-    if element in ("Q4", "Q9"):
-        cells = q
-    elif element == "Q8":
-        cells = q[:, :8]
-    else:
-        x = nodes[q[:, :4]]
-        d02, d13 = (np.linalg.norm(x[:, a + 2] - x[:, a], axis=1) for a in (0, 1))
-        use02 = d02 <= d13
-        k = 6 if s == 2 else 3
-        pattern = np.where(use02[:, None, None], _TRI[True][:, :k], _TRI[False][:, :k])
-        cells = np.take_along_axis(q[:, None, :], pattern, axis=2).reshape(-1, k)
-        if s == 2:
-            nodes[q[:, 8]] = np.where(use02[:, None], x[:, 0] + x[:, 2], x[:, 1] + x[:, 3]) / 2
+    nodes, cells = quad_family_cells(X.reshape(-1, 2).copy(), q, element)
     return _compact(nodes, cells, grid)
+
+
+def quad_family_cells(nodes, q, element):
+    """Cells of ``element`` from quadrilaterals q (cell, 4) or (cell, 9) in quad9-local order
+    (Q4/T3 from 4 corners, Q8/Q9/T6 from 9 nodes); returns (nodes, cells). Triangles split each
+    quadrilateral along its shorter diagonal; T6 moves the centre node to that diagonal's
+    midpoint (in ``nodes``, changed in place). Nodes no cell uses are left for the caller."""
+    if element in ("Q4", "Q9"):
+        return nodes, q
+    if element == "Q8":
+        return nodes, q[:, :8]
+    x = nodes[q[:, :4]]
+    d02, d13 = (np.linalg.norm(x[:, a + 2] - x[:, a], axis=1) for a in (0, 1))
+    use02 = d02 <= d13
+    k = 6 if is_quadratic(element) else 3
+    pattern = np.where(use02[:, None, None], _TRI[True][:, :k], _TRI[False][:, :k])
+    cells = np.take_along_axis(q[:, None, :], pattern, axis=2).reshape(-1, k)
+    if k == 6:
+        nodes[q[:, 8]] = np.where(use02[:, None], x[:, 0] + x[:, 2], x[:, 1] + x[:, 3]) / 2
+    return nodes, cells
 
 
 def _compact(nodes, cells, grid):

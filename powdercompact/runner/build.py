@@ -9,6 +9,7 @@ import numpy as np
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
 from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, read_mesh
+from powdercompact.mesh.surface_layer import SurfaceLayerDisk
 from powdercompact.model import UnitCellModel
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions
@@ -27,6 +28,9 @@ def build_mesh(scene):
 
     g, m = scene.geometry, scene.mesh
     if g.kind in ("sphere", "cylinder"):
+        if m.surface_refinement > 1:
+            return SurfaceLayerDisk(g.radius, m.level, m.element, m.grading,
+                                    surface_refinement=m.surface_refinement)
         return QuarterDisk(g.radius, m.level, m.element, m.grading)
     if g.kind == "rectangle":
         return _rectangle_mesh(g, m)

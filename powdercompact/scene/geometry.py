@@ -5,17 +5,20 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, ValidationInfo, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from powdercompact.elements.pressure import MIXED_PAIRS as ELEMENT_PRESSURE
+from powdercompact.mesh.surface_layer import REFINEMENTS
 from powdercompact.scene.base import _Table
 
 # Element/pressure pairs of the mixed (hybrid) elements; pressure "none" goes with any element.
 MIXED_PAIRS = set(ELEMENT_PRESSURE.items())
 DEFAULT_PRESSURE = {"Q4": "P0", "Q8": "P1", "Q9": "P1", "T6": "P0", "T3": "none"}
 # The [mesh] keys each built-in geometry uses; a mesh file brings its own nodes.
-MESH_KEYS_USED = {"sphere": ("level", "grading"), "cylinder": ("level", "grading"),
+MESH_KEYS_USED = {"sphere": ("level", "grading", "surface_refinement"),
+                  "cylinder": ("level", "grading", "surface_refinement"),
                   "rectangle": ("nx", "ny"), "mesh": ()}
+MESH_KEYS = ("level", "grading", "surface_refinement", "nx", "ny")  # the geometry-specific keys
 
 
 class Geometry(_Table):
@@ -82,8 +85,18 @@ class MeshSpec(_Table):
     pressure: Literal["none", "P0", "P1"] | None = None
     level: int = Field(3, ge=0, le=6)
     grading: float = Field(4.0, ge=1, le=20)
+    surface_refinement: int = 1
     nx: int = Field(8, ge=1, le=512)
     ny: int = Field(8, ge=1, le=512)
+
+    @field_validator("surface_refinement")
+    @classmethod
+    def _refinement(cls, value: int) -> int:
+        if value not in REFINEMENTS:
+            raise ValueError(f"{value} is not a surface refinement; allowed: "
+                             f"{', '.join(map(str, REFINEMENTS))} (surface cells per cell of "
+                             "the level's quarter disk, one 1-to-2 transition row each doubling)")
+        return value
 
     @model_validator(mode="after")
     def _pair(self) -> MeshSpec:

@@ -12,7 +12,7 @@ from powdercompact.materials import MATERIALS
 from powdercompact.scene.accuracy import Accuracy, accuracy_problems
 from powdercompact.scene.base import _given, _Table
 from powdercompact.scene.errors import SceneError, _nested, describe
-from powdercompact.scene.geometry import MESH_KEYS_USED, Geometry, MeshSpec
+from powdercompact.scene.geometry import MESH_KEYS, MESH_KEYS_USED, Geometry, MeshSpec
 from powdercompact.scene.material import Kinematics, MaterialSpec
 from powdercompact.scene.output import Output
 from powdercompact.scene.plugins import owners
@@ -74,9 +74,11 @@ class Scene(_Table):
     def to_dict(self) -> dict[str, Any]:
         """The scene as run, every default filled in (for run.json); loads back unchanged."""
         data = self.model_dump(mode="json", by_alias=True, exclude_none=True)
-        for key in ("level", "grading", "nx", "ny"):
+        for key in MESH_KEYS:
             if key not in MESH_KEYS_USED[self.geometry.kind]:
                 del data["mesh"][key]
+        if data["mesh"].get("surface_refinement") == 1:  # as scenes and checkpoints before it
+            del data["mesh"]["surface_refinement"]
         return data
 
     @model_validator(mode="after")
@@ -94,7 +96,7 @@ class Scene(_Table):
         """A [mesh] key that the geometry ignores is refused rather than silently unused."""
         uses = MESH_KEYS_USED[self.geometry.kind]
         return [f'[mesh] {k}: has no effect with geometry kind = "{self.geometry.kind}"'
-                for k in ("level", "grading", "nx", "ny") if _given(self.mesh, k) and k not in uses]
+                for k in MESH_KEYS if _given(self.mesh, k) and k not in uses]
 
     def _wall_problems(self) -> list[str]:
         """Resolve the walls from the load paths (the walls each declares); refuse an explicit

@@ -1,0 +1,54 @@
+"""The saw-tooth of a contact measure's history, measured: wobble and the largest row-to-row jump.
+
+Wobble (docs/theory.md section 9, "The wobble, measured"): the largest relative deviation of a
+history value from a local quadratic fit over -Ez +- 0.025 (at least 5 rows), over the rows
+with 0.03 <= -Ez <= 0.48. The fit is by least squares through every row in the window, the row
+itself included; the deviation is relative to the fit's value at the row.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+HALF_WIDTH = 0.025  # half the window of the local fit, in -Ez
+SPAN = (0.03, 0.48)  # the rows measured, in -Ez
+MIN_ROWS = 5  # a window with fewer rows is skipped (too few for a quadratic to mean anything)
+
+
+def wobble(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS) -> float:
+    """Largest |y_i - q_i(x_i)| / |q_i(x_i)| over the rows with x_i in ``span``, q_i the
+    quadratic least-squares fit of (x, y) over |x - x_i| <= half_width. NaN rows are dropped;
+    NaN when no row has a window of ``min_rows``."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    worst = np.nan
+    for xi, yi in zip(x, y, strict=True):
+        if not span[0] <= xi <= span[1]:
+            continue
+        near = np.abs(x - xi) <= half_width
+        if near.sum() < min_rows:
+            continue
+        c = np.polyfit(x[near] - xi, y[near], 2)  # centred: the fit's value at xi is c[2]
+        dev = abs(yi - c[2]) / abs(c[2])
+        worst = dev if not np.isfinite(worst) else max(worst, dev)
+    return float(worst)
+
+
+def largest_jump(x, y, span=SPAN) -> float:
+    """Largest |y_(i+1) - y_i| / |y_i| between successive rows with both x in ``span``."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    inside = (x >= span[0]) & (x <= span[1]) & np.isfinite(y)
+    pairs = inside[:-1] & inside[1:]
+    if not pairs.any():
+        return float("nan")
+    return float(np.max(np.abs(np.diff(y))[pairs] / np.abs(y[:-1][pairs])))
+
+
+def contact_wobble(columns) -> dict:
+    """The wobble of pz_sy, Sz_sy and a_R0 and the largest jump of pz_sy of a uniaxial
+    history (columns as read from history.csv), against -Ez."""
+    x = -np.asarray(columns["Ez"], float)
+    out = {k: wobble(x, columns[k]) for k in ("pz_sy", "Sz_sy", "a_R0")}
+    out["pz_jump"] = largest_jump(x, columns["pz_sy"])
+    return out
