@@ -10,7 +10,8 @@ of the unit cell's walls (only the wall object differs).
   against Hertz (Johnson 1985, Contact Mechanics, eqs. 4.22-4.23 for the point contact, 4.45 for
   the line contact; docs/theory.md section 8) within 2 % over a range of loads. The force is
   compared through a(F) and p0(F), which are local and closed-form; the indentation of a finite
-  block is not (it depends on the block's size, logarithmically for the line contact).
+  block is not (it depends on the block's size, logarithmically for the line contact). The
+  VTK frames' contact_pressure field (observers/fields.py) follows Hertz's p0 sqrt(1 - r^2/a^2).
 """
 
 from types import SimpleNamespace
@@ -24,7 +25,7 @@ from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh import Rectangle
 from powdercompact.mesh.meshio_io import MeshFile
 from powdercompact.mesh.rectangle import grid_mesh
-from powdercompact.observers.fields import tributary_areas
+from powdercompact.observers.fields import contact_pressure, tributary_areas
 from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.constraints import Constraints
 from powdercompact.solver.newton import NewtonOptions
@@ -123,11 +124,14 @@ def _graded_block(section, t=None):
 
 
 def _indent(wall_cls, section, depths):
-    """(force on the quadrant, contact extent, centre pressure) at each indentation depth."""
+    """(force on the quadrant, contact extent, centre pressure) at each indentation depth, and
+    the VTK frame's contact_pressure field on the top surface (rows: depths)."""
     system, base, top = _graded_block(section)
     wall = wall_cls("punch", top, 1.0 + RHO, radius=RHO, origin=(0.0, 0.0))
     wall.check_section(section)
-    model = SimpleNamespace(mesh=system.mesh, surface=top, section=section)
+    model = SimpleNamespace(mesh=system.mesh, surface=top, section=section,
+                            walls={"punch": wall})
+    fields = []
     u = np.zeros(system.n_dofs)
     state, start = system.initial_state(), None
     active = {"punch": np.zeros(0, dtype=np.int64)}
@@ -144,7 +148,20 @@ def _indent(wall_cls, section, depths):
         a = contact_extent(x[top, 0], wall.gap(x[top]), np.isin(top, held))
         p0 = force[held == top[0]].sum() / tributary_areas(model, x, wall)[top[0]]
         out.append((force.sum(), a, p0))
-    return np.array(out)
+        inc = SimpleNamespace(model=model, cell=SimpleNamespace(u=u, active=active),
+                              f_int=res.f_int)
+        fields.append((contact_pressure(inc)[top], x[top, 0]))
+    p, r = np.array(fields).transpose(1, 0, 2)
+    return np.array(out), p, r
+
+
+def _profile_error(p, r, a_h, p_h, inner=0.9):
+    """Largest |p - p_h sqrt(1 - r^2 / a_h^2)| / p_h over r <= inner a_h, and over the whole
+    surface (the field is 0 off contact, as Hertz's is), over the loads (rows of p and of the
+    current radii r of the surface nodes)."""
+    exact = p_h[:, None] * np.sqrt(np.clip(1.0 - (r / a_h[:, None]) ** 2, 0.0, None))
+    err = np.abs(p - exact) / p_h[:, None]
+    return np.where(r <= inner * a_h[:, None], err, 0.0).max(), err.max()
 
 
 @pytest.mark.slow
@@ -152,12 +169,18 @@ def test_a_rigid_sphere_on_an_elastic_block_follows_hertz():
     """Point contact, a = (3 F R / 4 E*)^(1/3), p0 = 3 F / (2 pi a^2) with F the total force
     (the axisymmetric nodal forces are per full revolution), at depths giving a = 0.04-0.07 of
     the block (20-36 cells across the contact). Bound 2 %; measured: a within 0.64 %, p0
-    within 1.6 % (largest at the largest load, a / R = 0.07). About 13 s."""
-    rows = _indent(SphereWall, "axisymmetric", [1.6e-3, 2.5e-3, 3.6e-3, 4.9e-3])
+    within 1.6 % (largest at the largest load, a / R = 0.07). The VTK contact_pressure field
+    against p0 sqrt(1 - r^2 / a^2) (Johnson section 4.2), in units of p0: within 2.26 % over
+    r <= 0.9 a, 5.15 % anywhere (the last node in contact, where the profile's slope is
+    infinite); bounds 3 % and 7 %. About 13 s."""
+    rows, p, r = _indent(SphereWall, "axisymmetric", [1.6e-3, 2.5e-3, 3.6e-3, 4.9e-3])
     F, a, p0 = rows.T
     a_h = (3 * F * RHO / (4 * E_STAR)) ** (1 / 3)
     p_h = 3 * F / (2 * np.pi * a_h**2)
     err_a, err_p = np.abs(a / a_h - 1), np.abs(p0 / p_h - 1)
+    inner, whole = _profile_error(p, r, a_h, p_h)
+    assert inner <= 0.03, f"contact_pressure off Hertz by {inner:.2%} of p0 (was 2.26 %)"
+    assert whole <= 0.07, f"contact_pressure near the edge off by {whole:.2%} (was 5.15 %)"
     assert err_a.max() <= 0.02, f"contact radius off Hertz by {err_a.max():.3%} (was 0.64 %)"
     assert err_p.max() <= 0.02, f"centre pressure off Hertz by {err_p.max():.3%} (was 1.6 %)"
 
@@ -168,13 +191,18 @@ def test_a_rigid_cylinder_on_an_elastic_block_follows_hertz():
     the quadrant's force (the symmetry plane halves the contact), b = 0.027-0.050 of the block
     (13-25 cells across the half-width). Bound 2 %; measured: b within 0.60 %, p0 within
     0.78 %. With b / h = 6 (h the cell size) the half-width was off by 3.1 %: the edge
-    estimate between nodes (unitcell.contact_extent) needs about ten cells. About 14 s."""
-    rows = _indent(CylinderWall, "plane_strain", [1.6e-3, 2.5e-3, 3.6e-3, 4.9e-3])
+    estimate between nodes (unitcell.contact_extent) needs about ten cells. The VTK
+    contact_pressure field against p0 sqrt(1 - x^2 / b^2) (Johnson section 4.3), in units of p0:
+    within 1.02 % over x <= 0.9 b, 5.11 % anywhere; bounds 3 % and 7 %. About 14 s."""
+    rows, p, r = _indent(CylinderWall, "plane_strain", [1.6e-3, 2.5e-3, 3.6e-3, 4.9e-3])
     F, b, p0 = rows.T
     P = 2 * F
     b_h = np.sqrt(4 * P * RHO / (np.pi * E_STAR))
     p_h = 2 * P / (np.pi * b_h)
     err_b, err_p = np.abs(b / b_h - 1), np.abs(p0 / p_h - 1)
+    inner, whole = _profile_error(p, r, b_h, p_h)
+    assert inner <= 0.03, f"contact_pressure off Hertz by {inner:.2%} of p0 (was 1.02 %)"
+    assert whole <= 0.07, f"contact_pressure near the edge off by {whole:.2%} (was 5.11 %)"
     assert err_b.max() <= 0.02, f"half-width off Hertz by {err_b.max():.3%} (was 0.60 %)"
     assert err_p.max() <= 0.02, f"centre pressure off Hertz by {err_p.max():.3%} (was 0.78 %)"
 
