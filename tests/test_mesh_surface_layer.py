@@ -17,7 +17,7 @@ from powdercompact.mesh import QuarterDisk, SurfaceLayerDisk
 from powdercompact.mesh.base import LOCAL_EDGES
 from powdercompact.mesh.quarter_disk import DIAG
 from powdercompact.mesh.solid import jacobian_determinants
-from powdercompact.runner import build_mesh
+from powdercompact.runner import build_mesh, run_scene
 from powdercompact.scene import Scene, SceneError
 from powdercompact.solver.newton import Constraints, NewtonOptions, newton
 
@@ -191,3 +191,25 @@ def test_bad_constructor_values_name_the_argument():
         SurfaceLayerDisk(surface_refinement=6)
     with pytest.raises(ValueError, match="surface_rows must be an integer >= 1"):
         SurfaceLayerDisk(surface_refinement=2, surface_rows=0)
+
+
+def _uniaxial(kind, level, refinement):
+    scene = Scene.model_validate({"geometry": {"kind": kind}, "load": {"stage": [
+        {"kind": "uniaxial", "to_Ez": -0.02}]},
+        "mesh": {"level": level, "surface_refinement": refinement}})
+    h = run_scene(scene)
+    return h["Sz_sy"][-1], h["a_R0"][-1]
+
+
+@pytest.mark.parametrize(("kind", "sz_tol", "a_tol"), [
+    ("sphere", 0.01, 0.03),  # about 2.5 s CPU
+    pytest.param("cylinder", 0.05, 0.01, marks=pytest.mark.slow)])
+def test_the_surface_decides_the_early_contact(kind, sz_tol, a_tol):
+    """Uniaxial to Ez = -0.02: level 0 with surface x 4 has level 2's surface nodes over
+    level 0's interior, and its Sz and a come close to level 2's (measured: Sz 0.4 % / 3.5 %,
+    a 2.1 % / 0.4 % off for sphere / cylinder), where plain level 0 is 39 % / 35 % off in Sz."""
+    sz0, _ = _uniaxial(kind, 0, 1)
+    sz, a = _uniaxial(kind, 0, 4)
+    sz2, a2 = _uniaxial(kind, 2, 1)
+    assert abs(sz / sz2 - 1) <= sz_tol and abs(a / a2 - 1) <= a_tol
+    assert abs(sz0 / sz2 - 1) > 0.3
