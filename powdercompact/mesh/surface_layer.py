@@ -135,10 +135,15 @@ class SurfaceLayerDisk(QuarterDisk):
         R0, c = self.R0, CORE * self.R0
         P1, P2, P3 = (c, 0.0), (DIAG * c, DIAG * c), (0.0, c)
         E, N, D = (R0, 0.0), (0.0, R0), polar(R0, np.pi / 4)
-        arc_low = lambda v: polar(R0, np.pi / 4 * v)  # noqa: E731
-        arc_high = lambda u: polar(R0, np.pi / 2 - np.pi / 4 * u)  # noqa: E731
-        below = lambda s, w: coons(_line(P1, E), _line(P2, D), _line(P1, P2), arc_low, w, s)  # noqa: E731
-        above = lambda s, w: coons(_line(P3, P2), arc_high, _line(P3, N), _line(P2, D), s, w)  # noqa: E731
+
+        def below(s, w):  # QuarterDisk's patch below 45 degrees: u = w (radial), v = s (arc)
+            arc = lambda v: polar(R0, np.pi / 4 * v)  # noqa: E731
+            return coons(_line(P1, E), _line(P2, D), _line(P1, P2), arc, w, s)
+
+        def above(s, w):  # the patch above 45 degrees: u = s (arc from the pole), v = w
+            arc = lambda u: polar(R0, np.pi / 2 - np.pi / 4 * u)  # noqa: E731
+            return coons(_line(P3, P2), arc, _line(P3, N), _line(P2, D), s, w)
+
         return below, above
 
     def patch_cells(self) -> np.ndarray:
