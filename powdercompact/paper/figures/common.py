@@ -49,6 +49,8 @@ class FigureResult:
     csv: Path | None  # None: a picture with no plotted data (Fig. 5)
     caption: str
     missing: list[str] = field(default_factory=list)
+    # legend label -> (load path key or None, colour drawn): what the colour test reads
+    series: dict[str, tuple[str | None, str]] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -59,7 +61,9 @@ class FigureResult:
 class Curve:
     """One plotted line: legend label, x, y, matplotlib style and extra CSV columns;
     ``band``: the absolute half-width of its estimated discretisation error (FE curves with
-    a calibrated estimate: :mod:`powdercompact.paper.errors`), drawn shaded."""
+    a calibrated estimate: :mod:`powdercompact.paper.errors`), drawn shaded; ``path``: the
+    load path of an FE curve (:func:`~powdercompact.paper.figures.colours.path_key`), which
+    sets its colour in every figure."""
 
     label: str
     x: np.ndarray
@@ -67,13 +71,15 @@ class Curve:
     style: dict = field(default_factory=dict)
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     band: np.ndarray | None = None
+    path: str | float | None = None
 
 
-def fe_curve(label: str, history, column: str, x, y=None, style=None) -> Curve:
-    """An FE curve of ``column`` with its error band (none without an estimate)."""
+def fe_curve(label: str, history, column: str, x, y=None, style=None, path=None) -> Curve:
+    """An FE curve of ``column`` on load path ``path``, with its error band (none without an
+    estimate)."""
     c = columns(history)
     y = c[column] if y is None else y
-    return Curve(label, x, y, dict(style or {}), band=band(history, column, y))
+    return Curve(label, x, y, dict(style or {}), band=band(history, column, y), path=path)
 
 
 @dataclass

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from powdercompact.paper.figures.colours import MODEL_COLOURS
 from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns, fe_curve
 from powdercompact.paper.figures.drawing import _need, draw
 
@@ -22,19 +23,23 @@ def _runs(isostatic, closed_die) -> dict:
     return {"isostatic": isostatic, "closed die": closed_die}
 
 
+_PATH = {"isostatic": "isostatic", "closed die": "closed_die"}  # label -> load path
+
+
 def fig7(isostatic, closed_die, png, helle=None) -> FigureResult:
     """Sm/sigma_y against density, isostatic and closed die, with Helle's eq. 9."""
     missing = []
     paths = _two_paths(isostatic, closed_die, ("Sm_sy",), missing)
     runs = _runs(isostatic, closed_die)
-    curves = [fe_curve(f"FE {k}", runs[k], "Sm_sy", c["density"]) for k, c in paths.items()]
+    curves = [fe_curve(f"FE {k}", runs[k], "Sm_sy", c["density"], path=_PATH[k])
+              for k, c in paths.items()]
     if helle is not None:
         d = np.linspace(2.0 / 3.0, 0.95, 60)
         for d0, ls in ((DENSITY_0, "--"), (2.0 / 3.0, ":")):
             py = np.asarray(helle.predict("Py_sy(density)", d, density_0=d0, extrapolate=True))
             py = np.where(d >= d0, py, np.nan)
             curves.append(Curve(f"Helle eq. 9, density_0 = {d0:.3g}", d, py,
-                                {"color": "k", "ls": ls}))
+                                {"color": MODEL_COLOURS["helle"], "ls": ls}))
     else:
         missing.append("Helle model (not installed)")
     return draw(png, "fig7", "Fig. 7  mean stress against relative density", "density",
@@ -49,11 +54,10 @@ def fig8a(isostatic, closed_die, png) -> FigureResult:
     missing = []
     paths = _two_paths(isostatic, closed_die, ("Ar_A0", "Az_A0"), missing)
     curves, runs = [], _runs(isostatic, closed_die)
-    for i, (k, c) in enumerate(paths.items()):
-        curves += [fe_curve(f"FE {k} Ar/A0", runs[k], "Ar_A0", c["density"],
-                            style={"color": f"C{i}"}),
+    for k, c in paths.items():
+        curves += [fe_curve(f"FE {k} Ar/A0", runs[k], "Ar_A0", c["density"], path=_PATH[k]),
                    fe_curve(f"FE {k} Az/A0", runs[k], "Az_A0", c["density"],
-                            style={"color": f"C{i}", "ls": "--"})]
+                            style={"ls": "--"}, path=_PATH[k])]
     return draw(png, "fig8a", "Fig. 8a  radial and axial contact areas", "density",
                 "area / A0 (A0 = 4 pi R0^2)", curves, missing,
                 "Radial (annulus, Ar = 4 pi R b) and axial (Az = pi a^2) contact areas over "
@@ -65,13 +69,14 @@ def fig8b(isostatic, closed_die, png, helle=None) -> FigureResult:
     missing = []
     paths = _two_paths(isostatic, closed_die, ("As",), missing)
     runs = _runs(isostatic, closed_die)
-    curves = [fe_curve(f"FE {k}", runs[k], "As", c["density"]) for k, c in paths.items()]
+    curves = [fe_curve(f"FE {k}", runs[k], "As", c["density"], path=_PATH[k])
+              for k, c in paths.items()]
     if helle is not None:
         d = np.linspace(DENSITY_0, 0.95, 60)
         curves.append(Curve(f"Helle eq. 12, density_0 = {DENSITY_0:g}", d,
                             np.asarray(helle.predict("As(density)", d, density_0=DENSITY_0,
-                                                     extrapolate=True)), {"color": "k",
-                                                                          "ls": "--"}))
+                                                     extrapolate=True)),
+                            {"color": MODEL_COLOURS["helle"], "ls": "--"}))
     else:
         missing.append("Helle model (not installed)")
     return draw(png, "fig8b", "Fig. 8b  specific contact area", "density",

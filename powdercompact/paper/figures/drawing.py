@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open, atomic_path
+from powdercompact.paper.figures.colours import path_colour, path_key
 from powdercompact.paper.figures.common import CSV_COLUMNS, Curve, FigureResult
 
 # -- drawing -------------------------------------------------------------------------------------
@@ -51,9 +52,14 @@ def draw(png, name: str, title: str, xlabel: str, ylabel: str, curves: Sequence[
     """
     png = Path(png)
     fig, ax = _new_axes()
-    banded = False
+    banded, series = False, {}
     for c in curves:
-        (line,) = ax.plot(c.x, c.y, label=c.label, **c.style)
+        style = dict(c.style)
+        if c.path is not None:  # an FE curve: its path's colour, whatever the style said
+            style["color"] = path_colour(c.path)
+        (line,) = ax.plot(c.x, c.y, label=c.label, **style)
+        series[c.label] = (None if c.path is None else path_key(c.path),
+                           _hex(line.get_color()))
         if c.band is not None:
             ax.fill_between(c.x, c.y - c.band, c.y + c.band, color=line.get_color(),
                             alpha=0.2, lw=0)
@@ -82,7 +88,14 @@ def draw(png, name: str, title: str, xlabel: str, ylabel: str, curves: Sequence[
         fig.savefig(tmp, format="png", dpi=120)
     csv_path = png.with_suffix(".csv")
     _write_csv(csv_path, CSV_COLUMNS[name], curves)
-    return FigureResult(name, png, csv_path, caption, list(missing))
+    return FigureResult(name, png, csv_path, caption, list(missing), series)
+
+
+def _hex(colour) -> str:
+    # lazy: matplotlib loads only when a figure is drawn
+    from matplotlib.colors import to_hex
+
+    return to_hex(colour)
 
 
 def _need(cols, label: str, missing: list[str], keys: Sequence[str] = ()) -> bool:

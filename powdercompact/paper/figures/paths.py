@@ -6,6 +6,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from powdercompact.paper.figures.colours import density_marker
 from powdercompact.paper.figures.common import (
     SIGNED_NOTE,
     Curve,
@@ -27,7 +28,7 @@ def _paths_figure(paths: Mapping[float, object], png, name, key, title, ylabel, 
             continue
         if np.nanmax(np.abs(c["Ez"])) < 1e-9:
             continue  # radial straining (psi = pi): Ez stays 0, nothing to draw against it
-        curves.append(fe_curve(f"psi = {psi:g} pi", paths.get(psi), key, -c["Ez"]))
+        curves.append(fe_curve(f"psi = {psi:g} pi", paths.get(psi), key, -c["Ez"], path=psi))
     note = "psi = pi (Ez = 0) not drawn" if 1.0 in paths else None
     return draw(png, name, title, "-Ez", ylabel, curves, missing, caption, note=note)
 
@@ -75,7 +76,7 @@ def fig12(curves_by_density: Mapping[float, np.ndarray] | None, png,
         pts = np.asarray(pts, float).reshape(-1, 2)
         order = np.argsort(pts[:, 1])  # along the curve, by S
         curves.append(Curve(f"density {d:g}", signed(pts[order, 0]), signed(pts[order, 1]),
-                            {"marker": "o", "ms": 3}))
+                            {"color": "k", "marker": density_marker(d), "ms": 3}))
     return draw(png, "fig12", "Fig. 12  isodensity curves", "Sm / sigma_y", "S / sigma_y",
                 curves, missing, "Locus in (Sm, S) where proportional paths reach each density.",
                 note=SIGNED_NOTE)

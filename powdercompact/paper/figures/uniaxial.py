@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from powdercompact.paper.figures.colours import MODEL_COLOURS
 from powdercompact.paper.figures.common import (
     PLANE_STRAIN_PZ,
     Curve,
@@ -21,7 +22,9 @@ def fig4a(uniaxial, png) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("a_R0", "H_R0", "R_R0")):
         x = -c["Ez"]
-        curves = [fe_curve(f"FE {q[0]}/R0", uniaxial, q, x) for q in ("a_R0", "H_R0", "R_R0")]
+        styles = (("a_R0", "-"), ("H_R0", "--"), ("R_R0", "-."))  # one path, three lengths
+        curves = [fe_curve(f"FE {q[0]}/R0", uniaxial, q, x, style={"ls": ls}, path="uniaxial")
+                  for q, ls in styles]
     return draw(png, "fig4a", "Fig. 4a  uniaxial compression: particle geometry",
                 "-Ez = -ln(H/R0)", "length / R0", curves, missing,
                 "Contact radius a, half height H and mid-section radius R (over R0) against "
@@ -33,18 +36,20 @@ def fig4b(uniaxial, png, laptev=None) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("a_R0", "H_R0")):
         x, h = -c["Ez"], c["H_R0"]
-        curves = [fe_curve("FE a/R0", uniaxial, "a_R0", x, style={"color": "C0"}),
-                  fe_curve("FE a/H", uniaxial, "a_R0", x, c["a_R0"] / h, {"color": "C1"})]
+        curves = [fe_curve("FE a/R0", uniaxial, "a_R0", x, path="uniaxial"),
+                  fe_curve("FE a/H", uniaxial, "a_R0", x, c["a_R0"] / h, {"ls": "-."},
+                           path="uniaxial")]
         if laptev is not None:
             a = np.asarray(laptev.predict("a_R0(H_R0)", h, extrapolate=True), float)
-            curves += [Curve("Laptev eq. 8 a/R0", x, a, {"color": "C0", "ls": "--"}),
-                       Curve("Laptev eq. 8 a/H", x, a / h, {"color": "C1", "ls": "--"})]
+            k = MODEL_COLOURS["laptev"]
+            curves += [Curve("Laptev eq. 8 a/R0", x, a, {"color": k, "ls": "--"}),
+                       Curve("Laptev eq. 8 a/H", x, a / h, {"color": k, "ls": ":"})]
         else:
             missing.append("Laptev model (not installed)")
     return draw(png, "fig4b", "Fig. 4b  contact radius: FE and Laptev & Ulyanov (eq. 8)",
                 "-Ez = -ln(H/R0)", "a/R0, a/H", curves, missing,
                 "Contact radius a/R0 and a/H against the axial strain; FE (solid) and "
-                "eq. 8 (dashed) evaluated at the FE's H/R0.")
+                "eq. 8 (dashed, dotted) evaluated at the FE's H/R0.")
 
 
 # -- Fig. 6: contact pressure, sphere and cylinder -----------------------------------------------
@@ -54,8 +59,9 @@ def fig6a_sphere(uniaxial, png) -> FigureResult:
     c, missing, curves = columns(uniaxial), [], []
     if _need(c, "uniaxial run", missing, ("pz_sy", "Sz_sy")):
         x = -c["Ez"]
-        curves = [fe_curve("FE sphere pz_bar/sigma_y", uniaxial, "pz_sy", x),
-                  fe_curve("FE sphere Sz/sigma_y", uniaxial, "Sz_sy", x)]
+        curves = [fe_curve("FE sphere pz_bar/sigma_y", uniaxial, "pz_sy", x, path="uniaxial"),
+                  fe_curve("FE sphere Sz/sigma_y", uniaxial, "Sz_sy", x,
+                           style={"ls": "--"}, path="uniaxial")]
     return draw(png, "fig6a_sphere", "Fig. 6a  sphere, uniaxial: contact pressure and Sz",
                 "-Ez", "stress / sigma_y (compression positive)", curves, missing,
                 "Mean axial contact pressure and macroscopic axial stress against the axial "
@@ -67,10 +73,10 @@ def fig6a_cylinder(cylinder, png, uniaxial=None) -> FigureResult:
     c, s, missing, curves = columns(cylinder), columns(uniaxial), [], []
     if _need(c, "plane-strain cylinder run", missing, ("pz_sy",)):
         curves.append(fe_curve("FE cylinder (plane strain) pz_bar/sigma_y", cylinder, "pz_sy",
-                               -c["Ez"]))
+                               -c["Ez"], path="cylinder"))
     if s is not None and "pz_sy" in s:
         curves.append(fe_curve("FE sphere pz_bar/sigma_y", uniaxial, "pz_sy", -s["Ez"],
-                               style={"ls": "--"}))
+                               path="uniaxial"))
     return draw(png, "fig6a_cylinder", "Fig. 6a  cylinder between plates (plane strain)",
                 "-Ez", "pz_bar / sigma_y", curves, missing,
                 "Mean contact pressure of a plane-strain cylinder between frictionless plates, "
@@ -83,13 +89,15 @@ def fig6b(uniaxial, cylinder, png) -> FigureResult:
     a block between opposed flat dies (:mod:`powdercompact.paper.slipline`)."""
 
     missing, curves = [], []
-    for label, h in (("sphere", uniaxial), ("cylinder (plane strain)", cylinder)):
+    for label, h, path in (("sphere", uniaxial, "uniaxial"),
+                           ("cylinder (plane strain)", cylinder, "cylinder")):
         c = columns(h)
         if _need(c, f"{label} run", missing, ("pz_sy", "a_R0", "H_R0")):
-            curves.append(fe_curve(f"FE {label}", h, "pz_sy", c["a_R0"] / c["H_R0"]))
+            curves.append(fe_curve(f"FE {label}", h, "pz_sy", c["a_R0"] / c["H_R0"],
+                                   path=path))
     a_h = np.linspace(0.0, 1.0, 201)[1:]
     curves.append(Curve("slip-line block (Prandtl; Hill 1950)", a_h, block_pressure(a_h),
-                        {"color": "k", "ls": "--"}))
+                        {"color": MODEL_COLOURS["slipline"], "ls": "--"}))
 
     def decorate(ax):
         ax.axhline(PLANE_STRAIN_PZ, color="grey", ls=":", lw=0.8, label="2/sqrt(3)")

@@ -6,13 +6,17 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from powdercompact.paper.figures.colours import MODEL_COLOURS, density_marker
 from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, SurfaceData
 from powdercompact.paper.figures.drawing import draw
 from powdercompact.unitcell import mean_and_deviatoric
 
 # -- Figs. 14-16: yield surfaces ----------------------------------------------------------------
 
+_MODEL_LS = {"fleck": "--", "gurson": "-."}  # inside the model's stated validity
+
 def _surface_curves(s: SurfaceData, plane: str, label: str, style: dict) -> Curve:
+    """The FE yield points of ``s`` around the origin, coloured by its precompaction path."""
     if plane == "rz":
         x, y = s.Sr, s.Sz
     else:
@@ -21,7 +25,8 @@ def _surface_curves(s: SurfaceData, plane: str, label: str, style: dict) -> Curv
     extra = {}
     if s.normals is not None and len(s.normals) == len(x):
         extra = {"n_2Er": s.normals[order, 0], "n_Ez": s.normals[order, 1]}
-    return Curve(label, x[order], y[order], {"marker": "o", "ms": 3, **style}, extra)
+    return Curve(label, x[order], y[order],
+                 {"marker": density_marker(s.density), "ms": 3, **style}, extra, path=s.kind)
 
 
 def model_curves(models: Mapping[str, object], densities: Sequence[float], plane: str,
@@ -30,28 +35,27 @@ def model_curves(models: Mapping[str, object], densities: Sequence[float], plane
     outside a model's stated validity."""
     quantity = "yield_surface_rz(density)" if plane == "rz" else "yield_surface(density)"
     out = []
-    for i, (name, model) in enumerate(models.items()):
+    for name, model in models.items():
         for d in densities:
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                 u, v = model.predict(quantity, d, extrapolate=True)
             inside = bool(np.all(model.in_validity(quantity, d)))
             tag = "" if inside else " (outside stated validity)"
-            ls = (styles or {}).get(name, "--") if inside else ":"
+            ls = {**_MODEL_LS, **(styles or {})}.get(name, "--") if inside else ":"
             out.append(Curve(f"{name} density {d:g}{tag}", np.ravel(u), np.ravel(v),
-                             {"color": f"C{6 + i}", "ls": ls, "lw": 0.9}))
+                             {"color": MODEL_COLOURS.get(name, "0.3"), "ls": ls, "lw": 0.9}))
     return out
 
 
 def _surface_figure(surfaces, keys, png, name, title, plane, models, caption,
                     arrows: bool = False) -> FigureResult:
     missing, curves = [], []
-    for i, (kind, d) in enumerate(keys):
+    for kind, d in keys:
         s = surfaces.get((kind, d))
         if s is None:
             missing.append(f"{kind} precompact {d:g}")
             continue
-        curves.append(_surface_curves(s, plane, f"FE {kind} precompact, density {d:g}",
-                                      {"color": f"C{i}"}))
+        curves.append(_surface_curves(s, plane, f"FE {kind} precompact, density {d:g}", {}))
     densities = sorted({d for _, d in keys})
     curves += model_curves(models, densities, plane)
     xl, yl = (("Sr / sigma_y", "Sz / sigma_y") if plane == "rz"
