@@ -249,3 +249,52 @@ def test_corner_span_does_not_wrap_across_180_degrees():
     n, spread = corner_span(s)
     assert n == 3
     assert spread == pytest.approx(10.0, abs=1e-9)
+
+
+def _circle_surface(loading_at: int, normal_of_loading=None, fan=()):
+    """Nine probes on a circle of radius 0.5 (third quadrant, compression negative) with their
+    radial normals, the loading point at probe ``loading_at``; ``fan``: probes moved onto the
+    loading point, keeping their normals (a corner)."""
+    theta = np.linspace(np.pi, 1.5 * np.pi, 9)
+    sr, sz = 0.5 * np.cos(theta), 0.5 * np.sin(theta)
+    normals = np.column_stack([np.cos(theta), np.sin(theta)])
+    loading = np.array([sr[loading_at], sz[loading_at]])
+    for i in fan:
+        sr[i], sz[i] = loading
+    own = None if normal_of_loading is None else np.asarray(normal_of_loading, float)
+    return F.SurfaceData("isostatic", 0.8, sr, sz, normals, loading, None, own)
+
+
+def test_the_loading_strain_rate_joins_the_fan_at_the_loading_point():
+    """A probe 11.25 deg from the loading direction yielding at the loading point: with the
+    loading normal, two normals 11.25 deg apart (>= 10: a corner); without it, one."""
+    from powdercompact.paper.report import corner_span
+    from powdercompact.paper.report.yield_surfaces import _corner
+
+    theta = np.radians(180 + 45)  # the loading direction, probe 4's normal
+    s = _circle_surface(4, (np.cos(theta), np.sin(theta)), fan=(5,))
+    s.Sr[4], s.Sz[4] = np.nan, np.nan  # no probe along the loading path itself
+    keep = np.isfinite(s.Sr)
+    s = F.SurfaceData(s.kind, s.density, s.Sr[keep], s.Sz[keep], s.normals[keep], s.loading,
+                      None, s.loading_normal)
+    n, spread = corner_span(s)
+    assert n == 2 and spread == pytest.approx(11.25, abs=1e-9)
+    assert _corner({("isostatic", 0.8): s})["within"] is True
+    without = F.SurfaceData(s.kind, s.density, s.Sr, s.Sz, s.normals, s.loading)
+    assert corner_span(without)[0] == 1
+
+
+def test_a_smooth_surface_has_no_corner_and_says_so():
+    """Nine probes 11.25 deg apart on a circle: the neighbours of the loading point lie 19.6 %
+    of its radius away (> 5 %), so only the loading point's own normal and the probe along it
+    count (0 deg): the row is a definite 'no', not 'not checked'."""
+    from powdercompact.paper.report.yield_surfaces import _corner
+
+    theta = np.radians(180 + 45)
+    smooth = _circle_surface(4, (np.cos(theta), np.sin(theta)))
+    corner = _circle_surface(4, (np.cos(theta), np.sin(theta)), fan=(3, 5))
+    row = _corner({("isostatic", 0.8): smooth, ("closed_die", 0.8): corner})
+    assert row["within"] is False
+    assert row["ours"] == "closed_die 0.8: 4 normals, 23 deg; isostatic 0.8: 2 normals, 0 deg"
+    assert "none on isostatic 0.8" in row["note"] and row["value"] == (0.5,)
+    assert _corner({})["within"] is None  # no surface at all: the only unchecked case

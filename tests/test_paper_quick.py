@@ -55,6 +55,10 @@ def test_quick_report_opens_with_what_it_is_and_the_full_command(tmp_path):
     assert "7 probe directions per precompact" in head
     assert "not converged" in head and "full run's (mesh level 3" in head
     assert "the largest relative difference is 22% (isostatic min pz_bar/sigma_y)" in head
+    # |2.2 - 1.8| / 1.8 = 22.2 % and |0.759 - 0.793| / 0.793 = 4.3 %: median 13.3 %; the
+    # plateau strains' references (2.2e-4, 4.9e-3) are near zero and left out
+    assert "differ from the full run's by 13% typically (median of 2 values)" in head
+    assert "stored in powdercompact/data/paper_full_values.json" in head
     assert "2 of 3 verdicts differ" in head  # the crossing and the plateau strains
     assert "`powdercompact paper --out out/paper`" in head
     assert "Mode: quick; mesh level 1" in text  # the line earlier reports carried
@@ -122,10 +126,9 @@ def test_quick_run_makes_every_figure_series_and_number(quick_run):
     table = text.split("## Numbers the paper states")[1].split("## ")[0]
     rows = [r for r in table.splitlines() if r.startswith("| ") and "---" not in r][1:]
     assert len(rows) == 20 and not any("no full-run value" in r for r in rows)
-    unchecked = [r.split(" | ")[0][2:] for r in rows if r.endswith("| not checked |")]
-    # the corner cannot be measured on a closed-die precompact with these probes, in the full
-    # run as in the quick one (docs/validation.md, "The quick run against the full one")
-    assert unchecked == ["normals fanned at the loading point"]
+    assert not [r for r in rows if "not checked" in r]
+    assert "Not checked" not in text and "could not be checked" not in text.replace(
+        "0 could not be checked", "")
 
 
 def test_a_full_run_rewrites_the_stored_table_and_a_quick_run_reads_it(tmp_path, monkeypatch):

@@ -87,7 +87,8 @@ class SurfaceData:
     """A probed yield surface in the comparators' convention (compression negative).
 
     ``Sr``, ``Sz`` (n,) yield points over sigma_y; ``normals`` (n, 2) strain-rate directions
-    (2 dEr, dEz) at them; ``loading`` (Sr, Sz) of the precompaction loading point;
+    (2 dEr, dEz) at them; ``loading`` (Sr, Sz) of the precompaction loading point and
+    ``loading_normal`` the strain-rate direction (2 dEr, dEz) of the loading there;
     ``yield_strains`` (n,) macroscopic strain of each probe at yield (plateau), if known.
     """
 
@@ -98,6 +99,7 @@ class SurfaceData:
     normals: np.ndarray | None = None
     loading: np.ndarray | None = None
     yield_strains: np.ndarray | None = None
+    loading_normal: np.ndarray | None = None
 
     @property
     def Sm(self) -> np.ndarray:
@@ -152,6 +154,9 @@ def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceDat
         normals = np.asarray(normals, float).reshape(-1, 2)
         normals = normals[keep] if len(normals) == len(keep) else None
     loading = _first_attr(obj, ("loading_point", "loading"))
+    loading_normal = _first_attr(obj, ("loading_normal",))
+    if loading_normal is not None:  # a direction (2 dEr, dEz): the same in both conventions
+        loading_normal = np.asarray(loading_normal, float).reshape(2)
     strains = yield_strains if yield_strains is not None else _first_attr(
         obj, ("yield_strains", "plateau_strains"))
     if strains is not None:
@@ -159,5 +164,5 @@ def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceDat
         strains = strains[keep] if len(strains) == len(keep) else strains
     return SurfaceData(kind, float(density), sign * sr[keep], sign * sz[keep], normals,
                        None if loading is None else sign * np.asarray(loading, float).reshape(2),
-                       strains)
+                       strains, loading_normal)
 

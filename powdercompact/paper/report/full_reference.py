@@ -1,9 +1,11 @@
 """The full reproduction's numbers, stored in the package: what a quick run is compared with.
 
-``full_values.json`` beside this module holds, for every number the paper states, the full
-run's text, value(s) and verdict, with the mode, mesh level, version and origin of the run.
-Every full ``powdercompact paper`` rewrites it (:func:`store_full_values`); a quick run's
-report puts each of its numbers beside the stored one (:func:`compare`).
+``powdercompact/data/paper_full_values.json`` holds, for every number the paper states, the
+full run's text, value(s) and verdict, with the mode, mesh, version, wall time and command of
+the run that wrote it. Every full ``powdercompact paper`` rewrites it (:func:`store_full_values`;
+regenerate it with ``powdercompact paper --out out/paper``, ``make paper``); a quick run's report
+puts each of its numbers beside the stored one (:func:`compare`) and says in its first lines
+how far they are (:func:`largest_relative`, :func:`median_relative`).
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from powdercompact.io.atomic import atomic_open
 
 log = logging.getLogger("powdercompact.paper.report")
 
-FULL_VALUES = Path(__file__).with_name("full_values.json")
+FULL_VALUES = Path(__file__).parents[2] / "data" / "paper_full_values.json"
 FORMAT = 1
+COMMAND = "powdercompact paper --out out/paper"  # the full run that writes the table
 
 
 def full_values_table(rows, info: dict) -> dict:
@@ -28,7 +31,8 @@ def full_values_table(rows, info: dict) -> dict:
     return {"format": FORMAT, "version": __version__, "mode": info.get("mode", "full"),
             "mesh_level": info.get("mesh_level"), "mesh": info.get("mesh"),
             "n_runs": len(info.get("runs", [])), "wall_time_s": info.get("wall_time_s"),
-            "source": f"written by `powdercompact paper` (full, mesh level "
+            "command": COMMAND, "created": info.get("created"),
+            "source": f"written by `{COMMAND}` (full, mesh level "
                       f"{info.get('mesh_level')}), powdercompact {__version__}",
             "rows": {r["quantity"]: {"ours": r["ours"], "value": _listed(r.get("value")),
                                      "within": r["within"]} for r in rows}}
@@ -89,20 +93,33 @@ def _difference(quick: float, full: float) -> str:
     return f"{d:+.2g}"
 
 
-def largest_relative(rows, table: dict | None) -> tuple[float, str] | None:
-    """(largest |quick - full| / |full| over the rows' values, its quantity), references
-    near zero left out."""
+def relative_differences(rows, table: dict | None) -> list[tuple[float, str]]:
+    """Every |quick - full| / |full| of the rows' values with its quantity, references near
+    zero (|full| <= 0.01) left out."""
     if table is None:
-        return None
-    best = None
+        return []
+    out = []
     for r in rows:
         ref = table["rows"].get(r["quantity"])
         q, f = r.get("value"), (ref or {}).get("value")
         if not q or not f or len(q) != len(f):
             continue
-        for a, b in zip(q, f, strict=True):
-            if abs(b) > 1e-2 and math.isfinite(a) and math.isfinite(b):
-                rel = abs(a - b) / abs(b)
-                if best is None or rel > best[0]:
-                    best = (rel, r["quantity"])
-    return best
+        out += [(abs(a - b) / abs(b), r["quantity"]) for a, b in zip(q, f, strict=True)
+                if abs(b) > 1e-2 and math.isfinite(a) and math.isfinite(b)]
+    return out
+
+
+def largest_relative(rows, table: dict | None) -> tuple[float, str] | None:
+    """(largest |quick - full| / |full| over the rows' values, its quantity)."""
+    diffs = relative_differences(rows, table)
+    return max(diffs) if diffs else None
+
+
+def median_relative(rows, table: dict | None) -> float | None:
+    """The median |quick - full| / |full| over the rows' values: the typical distance of a
+    quick number from the full run's."""
+    diffs = sorted(d for d, _ in relative_differences(rows, table))
+    if not diffs:
+        return None
+    mid = len(diffs) // 2
+    return diffs[mid] if len(diffs) % 2 else 0.5 * (diffs[mid - 1] + diffs[mid])

@@ -6,7 +6,15 @@ import os
 from pathlib import Path
 
 from powdercompact.io.atomic import atomic_open
-from powdercompact.paper.report.full_reference import compare, largest_relative
+from powdercompact.paper.report.full_reference import (
+    COMMAND,
+    compare,
+    largest_relative,
+    median_relative,
+    relative_differences,
+)
+
+STORED_TABLE = "powdercompact/data/paper_full_values.json"
 
 # -- the report ------------------------------------------------------------------------------------
 
@@ -80,8 +88,8 @@ def _runs(info) -> list[str]:
 
 
 def _what(rows, info, reference) -> list[str]:
-    """The report's first lines: quick or full, the mesh, how far from the full run, and the
-    command for the full run."""
+    """The report's first lines: quick or full, the mesh, how far the quick numbers are from
+    the stored full run's, and the command for the full run."""
     quick = info.get("mode") == "quick"
     runs = info.get("runs", [])
     failed = sum(r.get("status") != "completed" for r in runs)
@@ -93,29 +101,31 @@ def _what(rows, info, reference) -> list[str]:
             f"{info.get('wall_time_s', 0):.0f} s.")
     if not quick:
         return [what, "", "These numbers are the reference a quick run is compared with; this "
-                "run stored them in the package (powdercompact/paper/report/"
-                "full_values.json).", ""]
-    lines = [what, ""]
+                f"run stored them in the package ({STORED_TABLE}).", ""]
+    return [what, "", _how_far(rows, reference), "",
+            f"For the converged numbers run the full reproduction: `{COMMAND}` (`make paper`"
+            + (f"; {reference['wall_time_s']:.0f} s whole-process for the stored full run"
+               if reference and reference.get("wall_time_s") else "") + ").", ""]
+
+
+def _how_far(rows, reference) -> str:
+    """One line: how far this quick run's numbers are from the stored full run's."""
     if reference is None:
-        lines += ["Its numbers are not converged, and no full-run values are stored to say "
-                  "how far off they are.", ""]
-    else:
-        worst = largest_relative(rows, reference)
-        differ = [r["quantity"] for r in rows
-                  if r["quantity"] in reference["rows"]
-                  and reference["rows"][r["quantity"]]["within"] != r["within"]]
-        lines += [f"Its numbers are not converged. Beside each, the table gives the full run's "
-                  f"(mesh level {reference.get('mesh_level', '?')}, powdercompact "
-                  f"{reference.get('version', '?')}) and quick - full"
-                  + (f"; the largest relative difference is {worst[0]:.0%} ({worst[1]})"
-                     if worst else "")
-                  + f"; {len(differ)} of {len(rows)} verdicts differ from the full run's"
-                  + (f" ({'; '.join(differ)})" if differ else "") + ".", ""]
-    lines += ["For the converged numbers run the full reproduction: `powdercompact paper "
-              "--out out/paper` (`make paper`"
-              + (f"; {reference['wall_time_s']:.0f} s whole-process for the stored full run"
-                 if reference and reference.get("wall_time_s") else "") + ").", ""]
-    return lines
+        return ("Its numbers are not converged, and no full-run values are stored to say how "
+                f"far off they are ({STORED_TABLE} is missing).")
+    worst, typical = largest_relative(rows, reference), median_relative(rows, reference)
+    n = len(relative_differences(rows, reference))
+    differ = [r["quantity"] for r in rows if r["quantity"] in reference["rows"]
+              and reference["rows"][r["quantity"]]["within"] != r["within"]]
+    return (f"Its numbers are not converged. Beside each, the table gives the full run's "
+            f"(mesh level {reference.get('mesh_level', '?')}, "
+            f"{reference.get('mesh') or 'mesh ?'}, powdercompact "
+            f"{reference.get('version', '?')}, stored in {STORED_TABLE}) and quick - full"
+            + (f"; the quick numbers differ from the full run's by {typical:.0%} typically "
+               f"(median of {n} values) and the largest relative difference is "
+               f"{worst[0]:.0%} ({worst[1]})" if worst else "")
+            + f"; {len(differ)} of {len(rows)} verdicts differ from the full run's"
+            + (f" ({'; '.join(differ)})" if differ else "") + ".")
 
 
 def _disagreement(r, reference) -> str:

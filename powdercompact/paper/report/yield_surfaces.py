@@ -13,6 +13,11 @@ from powdercompact.paper.report.common import _no_data, _row
 
 # -- yield surfaces (sec. 4.4) ---------------------------------------------------------------------
 
+# The corner check (sec. 4.4): normals within 5 % of |loading point| count as one point's; a
+# fan of 10 deg is 1.7 times the 5.7 deg by which the normal of a circle of radius |loading
+# point| turns over that distance either side of a point, so a smooth surface does not pass.
+CORNER_RADIUS, CORNER_FAN = 0.05, 10.0
+
 def _phi(model_fn: Callable, s, **kw) -> float:
     with np.errstate(over="ignore", invalid="ignore"):
         return float(np.nanmax(model_fn(s.Sm, s.S, s.density, **kw)))
@@ -55,43 +60,56 @@ def _list(vals: dict) -> str:
     return "; ".join(f"{k[0]} {k[1]:g}: {v:+.3f}" for k, v in sorted(vals.items()))
 
 
-def corner_span(s, radius: float = 0.05) -> tuple[int, float] | None:
-    """(n, degrees): the probes whose yield point lies within ``radius`` |loading point| of
-    the loading point, and the angle their strain-rate normals span. A smooth surface has one
-    normal per point; a corner takes a fan of normals at (nearly) one point."""
+def corner_span(s, radius: float = CORNER_RADIUS) -> tuple[int, float] | None:
+    """(n, degrees): the fan of strain-rate normals at the loading point and the angle it
+    spans. Its members: the loading point itself, with the loading strain rate as its normal
+    when ``s.loading_normal`` is known (the precompact yields there as it is made, and by
+    normality its plastic strain rate is a normal of the surface there), and every probe whose
+    yield point lies within ``radius`` |loading point| of it. A smooth surface has one normal
+    per point; a corner takes a fan of normals at (nearly) one point (sec. 4.4)."""
     if s.loading is None or s.normals is None or len(s.normals) != len(s.Sr):
         return None
     load = np.asarray(s.loading, float)
     dist = np.hypot(s.Sr - load[0], s.Sz - load[1])
     near = dist <= radius * max(np.hypot(*load), 1e-12)
-    if near.sum() < 2:
-        return int(near.sum()), math.nan
     n = s.normals[near]
+    own = getattr(s, "loading_normal", None)
+    if own is not None and np.all(np.isfinite(own)):
+        n = np.vstack([np.asarray(own, float).reshape(1, 2), n])
+    if len(n) < 2:
+        return len(n), math.nan
     ref = n.mean(axis=0)
     # angles measured from the mean normal, so that the spread never crosses the branch cut
     ang = np.degrees(np.arctan2(ref[0] * n[:, 1] - ref[1] * n[:, 0], n @ ref))
-    return int(near.sum()), float(np.ptp(ang))
+    return len(n), float(np.ptp(ang))
 
 
 def _corner(surfaces) -> dict:
-    q, sec, paper, bound = ("normals fanned at the loading point", "4.4",
-                            "corner at the loading point", ">= 10 deg (qualitative)")
+    """The corner of every surface at its loading point: a fan of normals of at least
+    CORNER_FAN degrees there (:func:`corner_span`). A surface whose probes all yield farther
+    than CORNER_RADIUS from its loading point, or only along the loading path, shows no fan
+    there: that counts against the paper's statement ("at all densities, a corner exists at
+    the loading point"); the row is left unchecked only without any surface."""
+    q, sec, paper = ("normals fanned at the loading point", "4.4",
+                     "corner at the loading point, at every density")
+    bound = (f"a fan >= {CORNER_FAN:g} deg within {CORNER_RADIUS:.0%} of the loading point, "
+             "every surface")
     spans = {k: corner_span(s) for k, s in surfaces.items()}
     spans = {k: v for k, v in spans.items() if v is not None}
     if not spans:
         return _no_data(q, sec, paper, bound, "no yield surface with normals and loading point")
-    text = "; ".join(f"{k[0]} {k[1]:g}: {n} probes, {a:.0f} deg" for k, (n, a) in
-                     sorted(spans.items()))
-    known = [a for _, a in spans.values() if np.isfinite(a)]
-    if known and len(known) < len(spans):
-        # a surface where fewer than two probes reach the loading point shows no fan of normals
-        return _row(q, sec, paper, text, "-", bound, None,
-                    f"a fan of normals at the loading point on {len(known)} of {len(spans)} "
-                    "surfaces; on the others fewer than two probes yield near it")
-    return _row(q, sec, paper, text, "-", bound,
-                bool(all(a >= 10 for a in known)) if known else None, note=
-                "probes yielding within 5 % of the loading point and their normals' spread"
-                if known else "fewer than two probes yield near the loading point")
+    text = "; ".join(f"{k[0]} {k[1]:g}: {n} normals, " + ("no fan" if math.isnan(a) else
+                                                           f"{a:.0f} deg")
+                     for k, (n, a) in sorted(spans.items()))
+    fanned = [k for k, (_, a) in spans.items() if np.isfinite(a) and a >= CORNER_FAN]
+    others = sorted(k for k in spans if k not in fanned)
+    note = (f"a fan at the loading point on {len(fanned)} of {len(spans)} surfaces"
+            + (f"; none on {', '.join(f'{k[0]} {k[1]:g}' for k in others)}: there no probe "
+               f"whose normal differs by {CORNER_FAN:g} deg from the loading strain rate yields "
+               f"within {CORNER_RADIUS:.0%} of the loading point (docs/validation.md, the "
+               "corner)" if others else ""))
+    return _row(q, sec, paper, text, f"{len(fanned)} of {len(spans)} surfaces", bound,
+                not others, note, value=len(fanned) / len(spans))
 
 
 def _plateaus(surfaces) -> dict:
