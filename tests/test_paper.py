@@ -226,15 +226,7 @@ def test_run_paper_smoke(tmp_path, monkeypatch):
     assert "- fig14: isostatic precompact 0.8; closed_die precompact 0.8" in text
 
 
-@pytest.mark.slow  # every run of the paper on the quick meshes: minutes on two shared cores
-def test_run_paper_quick(tmp_path):
-    """The whole quick reproduction (level 1, local processes). Its speed is not asserted here
-    (a loaded machine would fail it); speed belongs to the benchmarks."""
-    report = paper.run_paper(tmp_path, quick=True)
-    text = report.read_text()
-    assert "0 not completed" in text
-    assert len(list((tmp_path / "figures").glob("*.png"))) == 18
-    assert all((tmp_path / "fig5" / f"fig5{x}.png").exists() for x in "abc")
+# The whole quick reproduction (slow): tests/test_paper_quick.py, every figure and series.
 
 
 def test_corner_span_does_not_wrap_across_180_degrees():

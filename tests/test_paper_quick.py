@@ -9,6 +9,7 @@ marked "**no** (full run: yes)" beside the number.
 
 from __future__ import annotations
 
+import csv
 import json
 
 import pytest
@@ -53,7 +54,7 @@ def test_quick_report_opens_with_what_it_is_and_the_full_command(tmp_path):
     head = text.split("## Where we disagree")[0]
     assert "**Quick reproduction**: mesh level 1 (48 elements)" in head
     assert "7 probe directions per precompact" in head
-    assert "not converged" in head and "full run's (mesh level 3" in head
+    assert "not converged" in head and "full run's (level 3, powdercompact" in head
     assert "the largest relative difference is 22% (isostatic min pz_bar/sigma_y)" in head
     # |2.2 - 1.8| / 1.8 = 22.2 % and |0.759 - 0.793| / 0.793 = 4.3 %: median 13.3 %; the
     # plateau strains' references (2.2e-4, 4.9e-3) are near zero and left out
@@ -113,15 +114,45 @@ def quick_run(tmp_path_factory):
     return out, paper.run_paper(out, quick=True).read_text()
 
 
+PRECOMPACT_SERIES = {f"FE {k} precompact, density {d:g}" for k in ("isostatic", "closed_die")
+                     for d in (0.7, 0.8, 0.9)}
+# the FE series each figure must hold after a quick run (the paper's curves, every path)
+FE_SERIES = {
+    "fig4a": {"FE a/R0", "FE H/R0", "FE R/R0"},
+    "fig4b": {"FE a/R0", "FE a/H", "Laptev eq. 8 a/R0", "Laptev eq. 8 a/H"},
+    "fig6a_sphere": {"FE sphere pz_bar/sigma_y", "FE sphere Sz/sigma_y"},
+    "fig6a_cylinder": {"FE cylinder (plane strain) pz_bar/sigma_y", "FE sphere pz_bar/sigma_y"},
+    "fig6b": {"FE sphere", "FE cylinder (plane strain)", "slip-line block (Prandtl; Hill 1950)"},
+    "fig7": {"FE isostatic", "FE closed die"},
+    "fig8a": {f"FE {k} {q}/A0" for k in ("isostatic", "closed die") for q in ("Ar", "Az")},
+    "fig8b": {"FE isostatic", "FE closed die"},
+    **{f: {f"psi = {p:g} pi" for p in (1.1, 1.25, 1.35, 1.5)}
+       for f in ("fig10a", "fig10b", "fig11a", "fig11b")},
+    "fig12": {"density 0.7", "density 0.8", "density 0.95"},
+    "fig14": {"FE isostatic precompact, density 0.8", "FE closed_die precompact, density 0.8"},
+    "fig15a": PRECOMPACT_SERIES, "fig15b": PRECOMPACT_SERIES,
+    "fig16a": {s for s in PRECOMPACT_SERIES if "isostatic" in s},
+    "fig16b": {s for s in PRECOMPACT_SERIES if "closed_die" in s},
+}
+
+
+def _series(csv_path):
+    with open(csv_path, newline="", encoding="utf-8") as fh:
+        return {row[0] for row in list(csv.reader(fh))[1:]}
+
+
 @pytest.mark.slow
 def test_quick_run_makes_every_figure_series_and_number(quick_run):
     """Every figure with every series (a figure naming missing data fails), every number
     checked, each beside the full run's."""
     out, text = quick_run
+    assert "(0 not completed)" in text
     assert "## Figures with missing data" not in text
-    assert "Missing:" not in text
+    assert "Missing:" not in text and "[missing:" not in text
     for name in F.CSV_COLUMNS:
-        assert (out / "figures" / f"{name}.png").exists(), name
+        assert (out / "figures" / f"{name}.png").stat().st_size > 5000, name
+        held = _series(out / "figures" / f"{name}.csv")
+        assert FE_SERIES[name] <= held, (name, FE_SERIES[name] - held)
     assert all((out / "fig5" / f"fig5{x}.png").exists() for x in "abc")
     table = text.split("## Numbers the paper states")[1].split("## ")[0]
     rows = [r for r in table.splitlines() if r.startswith("| ") and "---" not in r][1:]

@@ -70,6 +70,10 @@ ISODENSITIES = (0.7, 0.8, 0.95)
 # check needs, and the two ends of the surface (Sz = 0, Sr = 0).
 QUICK_DIRECTIONS = ("Sz=0", 1.15, 1.25, 1.35, 1.47, 1.5, "Sr=0")
 PROBE_STRAIN = 6e-3  # past the plateau (6e-4 to 2e-3, sec. 4.4) and the 0.002 offset
+# Quick probes take increments of at most PROBE_STRAIN / 20 (full: / 40, probing.probe_specs),
+# about half the increments, the knee still crossed in about ten
+QUICK_PROBE_STEPPING = {"initial_increment": PROBE_STRAIN / 50,
+                        "max_increment": PROBE_STRAIN / 20}
 YIELD_METHOD, YIELD_OFFSET = "offset", 2e-3  # yield at 0.002 plastic strain (sec. 4.4)
 WITH_FIG5 = True
 
@@ -88,6 +92,7 @@ class Plan:
     precompacts: tuple[tuple[str, float], ...]
     directions: tuple | None  # probe directions; None: all of probing.DIRECTIONS
     isodensities: tuple[float, ...]
+    probe_stepping: dict | None = None  # the probes' [stepping]; None: probing's default
 
 
 def plan(quick: bool) -> Plan:
@@ -95,7 +100,7 @@ def plan(quick: bool) -> Plan:
     if quick:
         return Plan(True, QUICK_LEVEL, QUICK_LEVEL + QUICK_MINIMA_REFINE, UNIAXIAL_EZ,
                     CYLINDER_EZ, DENSITY, QUICK_PSIS, QUICK_PRECOMPACTS, QUICK_DIRECTIONS,
-                    ISODENSITIES)
+                    ISODENSITIES, dict(QUICK_PROBE_STEPPING))
     return Plan(False, FULL_LEVEL, FULL_LEVEL, UNIAXIAL_EZ, CYLINDER_EZ, DENSITY, PSIS,
                 PRECOMPACTS, None, ISODENSITIES)
 
@@ -171,7 +176,8 @@ def build_specs(A, p: Plan) -> tuple[list, Groups]:
     if A.probing is not None:
         directions = _directions(A, p)
         for kind, d in p.precompacts:
-            runs = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN))
+            runs = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN,
+                                              stepping=p.probe_stepping))
             g.probes[(kind, d)] = [s.name for s in runs]  # the precompact, then its probes
             g.directions[(kind, d)] = directions
             specs += runs

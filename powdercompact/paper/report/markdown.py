@@ -118,8 +118,8 @@ def _how_far(rows, reference) -> str:
     differ = [r["quantity"] for r in rows if r["quantity"] in reference["rows"]
               and reference["rows"][r["quantity"]]["within"] != r["within"]]
     return (f"Its numbers are not converged. Beside each, the table gives the full run's "
-            f"(mesh level {reference.get('mesh_level', '?')}, "
-            f"{reference.get('mesh') or 'mesh ?'}, powdercompact "
+            f"({reference.get('mesh') or 'mesh level ' + str(reference.get('mesh_level', '?'))}"
+            ", powdercompact "
             f"{reference.get('version', '?')}, stored in {STORED_TABLE}) and quick - full"
             + (f"; the quick numbers differ from the full run's by {typical:.0%} typically "
                f"(median of {n} values) and the largest relative difference is "
