@@ -176,3 +176,19 @@ def test_a_full_run_rewrites_the_stored_table_and_a_quick_run_reads_it(tmp_path,
         assert json.loads(path.read_text())["rows"] == full_rows
     back = paper._full_reference(tmp_path / "out", rows, {**info, "mode": "quick"})
     assert back["mesh"] == "mesh level 3 (768 elements)" and back["rows"] == full_rows
+
+
+def test_the_stored_runs_cost_is_said_as_measured():
+    """A table from a call that made every run gives its whole-process time; one that reused
+    runs from an earlier call gives the sum of the runs' own wall times (3 + 4 s)."""
+    runs = [{"name": "a", "wall_time_s": 3.0, "reused": False},
+            {"name": "b", "wall_time_s": 4.0, "reused": False}]
+    fresh = R.full_values_table([], {"mode": "full", "mesh_level": 3, "runs": runs,
+                                     "wall_time_s": 9.4})
+    assert R.cost_text(fresh) == "9 s whole-process for the stored full run"
+    runs[1]["reused"] = True
+    again = R.full_values_table([], {"mode": "full", "mesh_level": 3, "runs": runs,
+                                     "wall_time_s": 2.0})
+    assert again["n_reused"] == 1 and again["command"] == "powdercompact paper --out out/paper"
+    assert R.cost_text(again) == ("the stored full run's 2 runs took 7 s of wall time, summed "
+                                  "over the runs")

@@ -31,11 +31,25 @@ def full_values_table(rows, info: dict) -> dict:
     return {"format": FORMAT, "version": __version__, "mode": info.get("mode", "full"),
             "mesh_level": info.get("mesh_level"), "mesh": info.get("mesh"),
             "n_runs": len(info.get("runs", [])), "wall_time_s": info.get("wall_time_s"),
+            "n_reused": sum(bool(r.get("reused")) for r in info.get("runs", [])),
+            "runs_wall_time_s": sum(float(r.get("wall_time_s") or 0.0)
+                                    for r in info.get("runs", [])),
             "command": COMMAND, "created": info.get("created"),
             "source": f"written by `{COMMAND}` (full, mesh level "
                       f"{info.get('mesh_level')}), powdercompact {__version__}",
             "rows": {r["quantity"]: {"ours": r["ours"], "value": _listed(r.get("value")),
                                      "within": r["within"]} for r in rows}}
+
+
+def cost_text(table: dict) -> str:
+    """What the stored full run cost, in words: its whole-process wall time when it made
+    every run, else the sum of its runs' wall times (some were reused from an earlier call)."""
+    if not table.get("n_reused") and table.get("wall_time_s"):
+        return f"{table['wall_time_s']:.0f} s whole-process for the stored full run"
+    if table.get("runs_wall_time_s"):
+        return (f"the stored full run's {table.get('n_runs', '?')} runs took "
+                f"{table['runs_wall_time_s']:.0f} s of wall time, summed over the runs")
+    return "the stored full run's time is not recorded"
 
 
 def _listed(value):

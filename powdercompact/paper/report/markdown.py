@@ -9,6 +9,7 @@ from powdercompact.io.atomic import atomic_open
 from powdercompact.paper.report.full_reference import (
     COMMAND,
     compare,
+    cost_text,
     largest_relative,
     median_relative,
     relative_differences,
@@ -104,8 +105,7 @@ def _what(rows, info, reference) -> list[str]:
                 f"run stored them in the package ({STORED_TABLE}).", ""]
     return [what, "", _how_far(rows, reference), "",
             f"For the converged numbers run the full reproduction: `{COMMAND}` (`make paper`"
-            + (f"; {reference['wall_time_s']:.0f} s whole-process for the stored full run"
-               if reference and reference.get("wall_time_s") else "") + ").", ""]
+            + (f"; {cost_text(reference)}" if reference else "") + ").", ""]
 
 
 def _how_far(rows, reference) -> str:
