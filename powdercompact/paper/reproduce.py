@@ -16,9 +16,10 @@ uniaxial to Ez = -0.3; proportional paths psi/pi in PSIS to density 0.95, where 
 is the isostatic and 1.5 pi the closed-die run; precompacts (isostatic and closed die at 0.7,
 0.8, 0.9) probed along every direction of ``probing.DIRECTIONS``. Quick mode makes them on
 the coarser mesh QUICK_LEVEL (one level finer for the isostatic and closed-die paths) with
-QUICK_DIRECTIONS probe directions, so that every figure and every number is there; its report
-sets each number beside the stored full run's (:mod:`.report.full_reference`), and a full run
-rewrites that table. A figure whose runs
+QUICK_DIRECTIONS probe directions in increments of QUICK_PROBE_STEPPING, so that every figure
+has every series and every number a verdict; its report sets each number beside the stored
+full run's (``powdercompact/data/paper_full_values.json``, :mod:`.report.full_reference`), and
+a full run rewrites that table. A figure whose runs
 failed is drawn with what there is; its title and the report say what is missing.
 """
 
