@@ -81,3 +81,10 @@ def test_the_mapping_is_one_to_one_and_names_paths_both_ways():
         C.path_key("shear")
     with pytest.raises(ValueError, match="finite"):
         C.path_key(float("nan"))
+
+
+def test_given_every_run_no_figure_lists_missing_data(figs):
+    """With every path, both precompacts at 0.7, 0.8, 0.9 and the three isodensities, all 18
+    figures are complete (the slow quick run checks the same on real runs)."""
+    assert len(figs) == 18
+    assert {f.name: f.missing for f in figs if f.missing} == {}
