@@ -30,6 +30,7 @@ import logging
 import platform
 import time
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -339,6 +340,7 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
         figs += _fig5(out, p)
     rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
     info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
+            "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "mesh": _mesh_text(p), "n_directions": len(_directions(A, p))
             if A.probing is not None else None,
             "python": platform.python_version(), "runs": _run_table(histories),
