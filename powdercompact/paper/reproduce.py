@@ -16,9 +16,10 @@ uniaxial to Ez = -0.3; proportional paths psi/pi in PSIS to density 0.95, where 
 is the isostatic and 1.5 pi the closed-die run; precompacts (isostatic and closed die at 0.7,
 0.8, 0.9) probed along every direction of ``probing.DIRECTIONS``. Quick mode makes them on
 the coarser mesh QUICK_LEVEL (one level finer for the isostatic and closed-die paths) with
-QUICK_DIRECTIONS probe directions, so that every figure and every number is there; its report
-sets each number beside the stored full run's (:mod:`.report.full_reference`), and a full run
-rewrites that table. A figure whose runs
+QUICK_DIRECTIONS probe directions in increments of QUICK_PROBE_STEPPING, so that every figure
+has every series and every number a verdict; its report sets each number beside the stored
+full run's (``powdercompact/data/paper_full_values.json``, :mod:`.report.full_reference`), and
+a full run rewrites that table. A figure whose runs
 failed is drawn with what there is; its title and the report say what is missing.
 """
 
@@ -29,6 +30,7 @@ import logging
 import platform
 import time
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -70,6 +72,10 @@ ISODENSITIES = (0.7, 0.8, 0.95)
 # check needs, and the two ends of the surface (Sz = 0, Sr = 0).
 QUICK_DIRECTIONS = ("Sz=0", 1.15, 1.25, 1.35, 1.47, 1.5, "Sr=0")
 PROBE_STRAIN = 6e-3  # past the plateau (6e-4 to 2e-3, sec. 4.4) and the 0.002 offset
+# Quick probes take increments of at most PROBE_STRAIN / 20 (full: / 40, probing.probe_specs),
+# about half the increments, the knee still crossed in about ten
+QUICK_PROBE_STEPPING = {"initial_increment": PROBE_STRAIN / 50,
+                        "max_increment": PROBE_STRAIN / 20}
 YIELD_METHOD, YIELD_OFFSET = "offset", 2e-3  # yield at 0.002 plastic strain (sec. 4.4)
 WITH_FIG5 = True
 
@@ -88,6 +94,7 @@ class Plan:
     precompacts: tuple[tuple[str, float], ...]
     directions: tuple | None  # probe directions; None: all of probing.DIRECTIONS
     isodensities: tuple[float, ...]
+    probe_stepping: dict | None = None  # the probes' [stepping]; None: probing's default
 
 
 def plan(quick: bool) -> Plan:
@@ -95,7 +102,7 @@ def plan(quick: bool) -> Plan:
     if quick:
         return Plan(True, QUICK_LEVEL, QUICK_LEVEL + QUICK_MINIMA_REFINE, UNIAXIAL_EZ,
                     CYLINDER_EZ, DENSITY, QUICK_PSIS, QUICK_PRECOMPACTS, QUICK_DIRECTIONS,
-                    ISODENSITIES)
+                    ISODENSITIES, dict(QUICK_PROBE_STEPPING))
     return Plan(False, FULL_LEVEL, FULL_LEVEL, UNIAXIAL_EZ, CYLINDER_EZ, DENSITY, PSIS,
                 PRECOMPACTS, None, ISODENSITIES)
 
@@ -171,7 +178,8 @@ def build_specs(A, p: Plan) -> tuple[list, Groups]:
     if A.probing is not None:
         directions = _directions(A, p)
         for kind, d in p.precompacts:
-            runs = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN))
+            runs = list(A.probing.probe_specs(base, kind, d, directions, PROBE_STRAIN,
+                                              stepping=p.probe_stepping))
             g.probes[(kind, d)] = [s.name for s in runs]  # the precompact, then its probes
             g.directions[(kind, d)] = directions
             specs += runs
@@ -332,6 +340,7 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
         figs += _fig5(out, p)
     rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
     info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
+            "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "mesh": _mesh_text(p), "n_directions": len(_directions(A, p))
             if A.probing is not None else None,
             "python": platform.python_version(), "runs": _run_table(histories),

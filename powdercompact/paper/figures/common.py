@@ -49,6 +49,8 @@ class FigureResult:
     csv: Path | None  # None: a picture with no plotted data (Fig. 5)
     caption: str
     missing: list[str] = field(default_factory=list)
+    # legend label -> (load path key or None, colour drawn): what the colour test reads
+    series: dict[str, tuple[str | None, str]] = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -59,7 +61,9 @@ class FigureResult:
 class Curve:
     """One plotted line: legend label, x, y, matplotlib style and extra CSV columns;
     ``band``: the absolute half-width of its estimated discretisation error (FE curves with
-    a calibrated estimate: :mod:`powdercompact.paper.errors`), drawn shaded."""
+    a calibrated estimate: :mod:`powdercompact.paper.errors`), drawn shaded; ``path``: the
+    load path of an FE curve (:func:`~powdercompact.paper.figures.colours.path_key`), which
+    sets its colour in every figure."""
 
     label: str
     x: np.ndarray
@@ -67,13 +71,15 @@ class Curve:
     style: dict = field(default_factory=dict)
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     band: np.ndarray | None = None
+    path: str | float | None = None
 
 
-def fe_curve(label: str, history, column: str, x, y=None, style=None) -> Curve:
-    """An FE curve of ``column`` with its error band (none without an estimate)."""
+def fe_curve(label: str, history, column: str, x, y=None, style=None, path=None) -> Curve:
+    """An FE curve of ``column`` on load path ``path``, with its error band (none without an
+    estimate)."""
     c = columns(history)
     y = c[column] if y is None else y
-    return Curve(label, x, y, dict(style or {}), band=band(history, column, y))
+    return Curve(label, x, y, dict(style or {}), band=band(history, column, y), path=path)
 
 
 @dataclass
@@ -81,7 +87,8 @@ class SurfaceData:
     """A probed yield surface in the comparators' convention (compression negative).
 
     ``Sr``, ``Sz`` (n,) yield points over sigma_y; ``normals`` (n, 2) strain-rate directions
-    (2 dEr, dEz) at them; ``loading`` (Sr, Sz) of the precompaction loading point;
+    (2 dEr, dEz) at them; ``loading`` (Sr, Sz) of the precompaction loading point and
+    ``loading_normal`` the strain-rate direction (2 dEr, dEz) of the loading there;
     ``yield_strains`` (n,) macroscopic strain of each probe at yield (plateau), if known.
     """
 
@@ -92,6 +99,7 @@ class SurfaceData:
     normals: np.ndarray | None = None
     loading: np.ndarray | None = None
     yield_strains: np.ndarray | None = None
+    loading_normal: np.ndarray | None = None
 
     @property
     def Sm(self) -> np.ndarray:
@@ -146,6 +154,9 @@ def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceDat
         normals = np.asarray(normals, float).reshape(-1, 2)
         normals = normals[keep] if len(normals) == len(keep) else None
     loading = _first_attr(obj, ("loading_point", "loading"))
+    loading_normal = _first_attr(obj, ("loading_normal",))
+    if loading_normal is not None:  # a direction (2 dEr, dEz): the same in both conventions
+        loading_normal = np.asarray(loading_normal, float).reshape(2)
     strains = yield_strains if yield_strains is not None else _first_attr(
         obj, ("yield_strains", "plateau_strains"))
     if strains is not None:
@@ -153,5 +164,5 @@ def as_surface(obj, kind: str, density: float, yield_strains=None) -> SurfaceDat
         strains = strains[keep] if len(strains) == len(keep) else strains
     return SurfaceData(kind, float(density), sign * sr[keep], sign * sz[keep], normals,
                        None if loading is None else sign * np.asarray(loading, float).reshape(2),
-                       strains)
+                       strains, loading_normal)
 
