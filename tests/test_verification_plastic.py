@@ -54,10 +54,10 @@ def cauchy(system, u, P):
 # --- homogeneous compression of a cylinder (axisymmetric, roller conditions) -------------------
 
 
-def cylinder(element, pressure, n=2):
+def cylinder(element, pressure, n=2, fast=True):
     mesh = Rectangle(R0, H0, n, n, element=element)
     system = MechanicalSystem(mesh, J2(E, NU, SY), section="axisymmetric", strain="finite",
-                              pressure=pressure)
+                              pressure=pressure, fast=fast)
     ns = mesh.node_sets
     fixed = np.concatenate([2 * ns["left"], 2 * ns["bottom"] + 1])
     top = 2 * ns["top"] + 1
@@ -70,12 +70,13 @@ def compression(system, fixed, top, fraction):
     return Constraints(np.concatenate([fixed, top]), values)
 
 
-def compress(element, pressure, step, end=0.5, options=OPTIONS):
+def compress(element, pressure, step, end=0.5, options=OPTIONS, fast=True):
     """Upset to H = (1 - end) H0 by run_steps with increments of ``step`` H0 (cut back if need be).
+    fast: the compiled point loops (False: the numpy forms, as small strain and plugins use).
 
     Returns (system, last NewtonResult, StepLog).
     """
-    system, fixed, top = cylinder(element, pressure)
+    system, fixed, top = cylinder(element, pressure, fast=fast)
     done = {"u": np.zeros(system.n_dofs), "state": system.initial_state(), "res": None}
 
     def attempt(t, dt):
@@ -156,10 +157,13 @@ def assert_quadratic(residuals, label, C):
     return ratios
 
 
+@pytest.mark.parametrize("fast", [pytest.param(True, id="compiled"),
+                                  pytest.param(False, id="numpy")])
 @pytest.mark.parametrize("element, pressure", MIXED)
-def test_quadratic_convergence_in_plastic_compression(element, pressure):
-    """Every converged increment of the upsetting run (finite strain, mixed element)."""
-    _, _, log = compress(element, pressure, step=0.05)
+def test_quadratic_convergence_in_plastic_compression(element, pressure, fast):
+    """Every converged increment of the upsetting run (finite strain, mixed element), on the
+    compiled J2 loop and on the numpy return both (each has its own yield check)."""
+    _, _, log = compress(element, pressure, step=0.05, fast=fast)
     print()
     ratios = [x for k, r in enumerate(log.residuals)
               for x in assert_quadratic(r, f"compression {element} t={log.t[k]:.4f}",
