@@ -78,11 +78,11 @@ def _forces(B, P, dV, section, fast=False):
     return contract("eqlc,eqc,eq->el", B, reduce2(P, section), dV)
 
 
-def _stiffness(B, Bf, A, dV, fast=None):
+def _stiffness(B, Bf, A, dV, BT=None):
     """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c).
-    ``fast``: B laid out (e, q, c, l) for the compiled loop (None: the batched matmul)."""
-    if fast is not None:
-        return compiled.stiffness(B, fast, np.ascontiguousarray(A), dV)
+    BT: B laid out (e, q, c, l) for the compiled loop (None: the batched matmul on Bf)."""
+    if BT is not None:
+        return compiled.stiffness(B, BT, np.ascontiguousarray(A), dV)
     BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
     n_e, n_q, n_l, n_c = BA.shape
     return np.matmul(BA.transpose(0, 2, 1, 3).reshape(n_e, n_l, n_q * n_c),

@@ -22,7 +22,7 @@ class SmallStrain:
     finite = False
 
     def __init__(self, section=None, reduced=True, fast=False):
-        self.section = section
+        self.section = section  # reduced and fast: the finite-strain options, nothing here
 
     def update(self, material, H, state):
         eps = 0.5 * (H + np.swapaxes(H, -1, -2))
