@@ -20,6 +20,7 @@ import argparse
 import json
 import math
 import os
+import re
 import resource
 import shutil
 import statistics
@@ -143,16 +144,25 @@ def exponent(rows) -> float:
 
 
 def paper_verdicts(report: Path) -> dict:
-    """quantity -> "yes" / "**no**" / "not checked" of the report's table of paper numbers."""
+    """quantity -> "yes" / "**no**" / "not checked" of the report's table of paper numbers,
+    read by its header (the first column, and the column "within?"; a quick report adds
+    "(full run: ...)" after the verdict, dropped here). {} when no such table is found."""
     out = {}
     try:
         lines = report.read_text().splitlines()
     except OSError:
         return out
+    col = None
     for line in lines:
-        cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
-        if len(cells) == 6 and cells[5] in ("yes", "**no**", "not checked"):
-            out[cells[0]] = cells[5]
+        # a bar between spaces separates cells; one inside a cell (max |R/R0 - 1|) does not
+        cells = [c.strip() for c in re.split(r"(?<=\s)\|(?=\s)", line.strip().strip("|"))]
+        if cells and cells[0] == "quantity" and "within?" in cells:
+            col = cells.index("within?")
+            continue
+        if col is not None and len(cells) > col:
+            verdict = cells[col].split(" (")[0]
+            if verdict in ("yes", "**no**", "not checked"):
+                out[cells[0]] = verdict
     return out
 
 
@@ -277,9 +287,10 @@ def target_table(results, full):
                  "met": bool(ex["new"] <= 1.2)})
     if "paper_table" in results:
         worse = results["paper_table"]["worse"]
+        read = all(sum(c.values()) for c in results["paper_table"]["counts"].values())
         rows.append({"target": "paper --quick: table rows that got worse than v0.1.0",
                      "limit": "0", "new": float(len(worse)), "base": 0.0, "ratio": math.nan,
-                     "met": not worse})
+                     "met": read and not worse})  # a table not read is not a pass
     acc = results["accuracy"]
     rows.append({"target": "pz, Sz, a at -Ez 0.05-0.5 against v0.1.0 (max rel.)",
                  "limit": f"<= {STRAIN_TOL:g}", "new": acc["max_rel_at_strains"], "base": 0.0,
