@@ -18,7 +18,7 @@ from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.contact import PlaneWall
 from powdercompact.cubiccell import AXES, FROM_PATH, INWARD, initial_density, measures, meridians
 from powdercompact.solver.constraints import Constraints
-from powdercompact.unitcell import particle_volume
+from powdercompact.unitcell import check_wall_names, particle_volume
 
 
 def symmetry_constraints_3d(mesh) -> Constraints:
@@ -39,9 +39,7 @@ class CubicCellModel:
 
     def __init__(self, mesh, material, *, R0=1.0, strain="finite", pressure="P0",
                  walls=("top", "lateral"), array="simple_cubic"):
-        unknown = set(walls) - set(FROM_PATH)
-        if unknown:
-            raise ValueError(f"unknown walls {sorted(unknown)}; allowed: top, lateral")
+        check_wall_names(walls, FROM_PATH)
         self.array = array
         self.density0 = initial_density(array)
         self.mesh = mesh

@@ -16,7 +16,13 @@ import numpy as np
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.contact import flat_wall
 from powdercompact.solver.constraints import Constraints
-from powdercompact.unitcell import INWARD, cell_volume, measures, particle_volume
+from powdercompact.unitcell import (
+    INWARD,
+    cell_volume,
+    check_wall_names,
+    measures,
+    particle_volume,
+)
 
 WALL_NORMALS = {"top": "z", "lateral": "r"}
 # the strain each wall's position stands for (H = R0 e^Ez, R = R0 e^Er): (name, component of
@@ -46,9 +52,7 @@ class UnitCellModel:
     def __init__(self, mesh, material, *, R0=1.0, section="axisymmetric", strain="finite",
                  pressure="P0", walls=("top", "lateral"), surface="surface", axis="axis",
                  symmetry="symmetry", H0=None, shapes=None):
-        unknown = set(walls) - set(WALL_NORMALS)
-        if unknown:
-            raise ValueError(f"unknown walls {sorted(unknown)}; allowed: top, lateral")
+        check_wall_names(walls, WALL_NORMALS)
         self.mesh = mesh
         self.R0 = float(R0)
         self.section = section

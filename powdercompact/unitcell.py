@@ -50,6 +50,13 @@ def density_at(Er: float, Ez: float, section: str = "axisymmetric", fill: float 
     return fill * particle_volume(1.0, section) / cell_volume(math.exp(Er), math.exp(Ez), section)
 
 
+def check_wall_names(walls, known) -> None:
+    """Refuse a wall name the cell does not have (``known``: its names, in the order to list)."""
+    unknown = set(walls) - set(known)
+    if unknown:
+        raise ValueError(f"unknown walls {sorted(unknown)}; allowed: {', '.join(known)}")
+
+
 def density_rate(dEr: float, dEz: float, section: str = "axisymmetric") -> float:
     """d ln(density) along the strain direction (dEr, dEz) (per unit of it): -(2 dEr + dEz) for
     the sphere's cell (and the cubic cell, Ex = Ey = Er), -(dEr + dEz) for the cylinder's (the
