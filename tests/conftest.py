@@ -8,7 +8,7 @@ end while the others are idle.
 
 LONG_FIRST = ("test_validation_paths.py", "test_validation_yield.py",
               "test_validation_uniaxial.py", "test_studies.py", "test_paper.py",
-              "test_scene_fuzz.py")
+              "test_scene_fuzz.py", "test_paper_quick.py")
 
 
 def pytest_collection_modifyitems(config, items):

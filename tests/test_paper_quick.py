@@ -1,4 +1,4 @@
-"""The quick reproduction: the report's header, the quick-vs-full table, and (slow) the whole
+"""The quick reproduction: the report's header, the quick-vs-full table, and the whole
 quick run with every figure, every series and every number.
 
 The reference table used here is synthetic, with numbers we choose, so the differences are
@@ -141,10 +141,10 @@ def _series(csv_path):
         return {row[0] for row in list(csv.reader(fh))[1:]}
 
 
-@pytest.mark.slow
 def test_quick_run_makes_every_figure_series_and_number(quick_run):
     """Every figure with every series (a figure naming missing data fails), every number
-    checked, each beside the full run's."""
+    checked, each beside the full run's. In the default run: the quick reproduction takes about
+    45 s of CPU on the compiled core (docs/performance.md)."""
     out, text = quick_run
     assert "(0 not completed)" in text
     assert "## Figures with missing data" not in text
