@@ -100,17 +100,16 @@ def mixed_block(psi, dthc, B, dV, C, ke):
 
 
 @njit(cache=True, nogil=True)
-def block_jacobian(Hc, n_c):
+def block_jacobian(Hc, ci, cj):
     """J = det F, F^-T (e, q, 3, 3) and d2J/dF2 on the section's components (e, q, c, c) of a
-    block F = I + H (components 00, 01, 10, 11 and, when n_c = 5, the hoop 22).
+    block F = I + H, its components (ci, cj) those of assembly.gradient.components (00, 01, 10,
+    11 and, in axisymmetry, the hoop 22).
 
     d2J/dF_ij dF_kl = J (F^-T_ij F^-T_kl - F^-T_kj F^-T_il) (kinematics.FiniteStrain.theta)."""
-    n_e, n_q = Hc.shape[0], Hc.shape[1]
+    n_e, n_q, n_c = Hc.shape
     J = np.empty((n_e, n_q))
     FinvT = np.zeros((n_e, n_q, 3, 3))
     d2J = np.empty((n_e, n_q, n_c, n_c))
-    ci = np.array([0, 0, 1, 1, 2])
-    cj = np.array([0, 1, 0, 1, 2])
     Fi = np.zeros((3, 3))
     for e in range(n_e):
         for q in range(n_q):

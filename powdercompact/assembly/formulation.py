@@ -38,33 +38,41 @@ class ElementResponse:
     pressure: np.ndarray  # (e, q) volumetric stress p_h (Cauchy pressure sign: tension > 0)
 
 
-class _Transposed:
-    """B (e, q, l, c) laid out (e, q, c, l) for the compiled stiffness, made once per operator."""
+class _CompiledStiffness:
+    """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq by the compiled loop, on B laid out (e, q, c, l)
+    (made once per operator)."""
 
     def __init__(self):
         self._B = self._BT = None
 
-    def __call__(self, B):
+    def __call__(self, B, A, dV):
         if self._B is not B:
             self._BT, self._B = np.ascontiguousarray(B.transpose(0, 1, 3, 2)), B
-        return self._BT
+        return compiled.stiffness(B, self._BT, np.ascontiguousarray(A), dV)
 
 
-class _Flat:
-    """B (e, q, l, c) laid out as (e, l, q c), made once per operator: the stiffness sum over
-    q and c becomes one batched matmul, bitwise the einsum's result (its path ends in the same
-    matmul) without its parsing and the per-call copy of B."""
+class _MatmulStiffness:
+    """The same sum as one batched matmul on B laid out (e, l, q c), made once per operator:
+    bitwise the einsum's result (its path ends in the same matmul) without its parsing and the
+    per-call copy of B."""
 
     def __init__(self):
         self._B = self._flat = None
 
-    def __call__(self, B):
+    def __call__(self, B, A, dV):
+        n_e, n_q, n_l, n_c = B.shape
         if self._B is not B:
-            n_e, n_q, n_l, n_c = B.shape
             self._flat = np.ascontiguousarray(B.transpose(0, 2, 1, 3)).reshape(n_e, n_l,
                                                                                n_q * n_c)
             self._B = B
-        return self._flat
+        BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
+        return np.matmul(BA.transpose(0, 2, 1, 3).reshape(n_e, n_l, n_q * n_c),
+                         self._flat.transpose(0, 2, 1))
+
+
+def _stiffness_of(fast):
+    """The stiffness sum (section components, A (e, q, c, c)) for ``fast`` or the numpy path."""
+    return _CompiledStiffness() if fast else _MatmulStiffness()
 
 
 def _forces(B, P, dV, section, fast=False):
@@ -78,17 +86,6 @@ def _forces(B, P, dV, section, fast=False):
     return contract("eqlc,eqc,eq->el", B, reduce2(P, section), dV)
 
 
-def _stiffness(B, Bf, A, dV, BT=None):
-    """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq, A in the section's components (e, q, c, c).
-    BT: B laid out (e, q, c, l) for the compiled loop (None: the batched matmul on Bf)."""
-    if BT is not None:
-        return compiled.stiffness(B, BT, np.ascontiguousarray(A), dV)
-    BA = np.matmul(B * dV[..., None, None], A)  # (e, q, l, d)
-    n_e, n_q, n_l, n_c = BA.shape
-    return np.matmul(BA.transpose(0, 2, 1, 3).reshape(n_e, n_l, n_q * n_c),
-                     Bf.transpose(0, 2, 1))
-
-
 class DisplacementFormulation:
     """Standard displacement element: the volumetric energy at every quadrature point."""
 
@@ -97,14 +94,13 @@ class DisplacementFormulation:
     def __init__(self, geom, fast=False):
         self.geom = geom
         self.fast = fast
-        self._flat, self._BT = _Flat(), _Transposed()
+        self._stiffness = _stiffness_of(fast)
 
     def response(self, B, H, mat_resp, material, kin, tangent=True):
         sec = self.geom.section
         theta, dth, d2th = kin.theta(H, sec)
         dU, d2U = material.volumetric(theta, kin.finite)
         P = mat_resp.stress + dU[..., None, None] * dth
-        Bf = self._flat(B)
         fe = _forces(B, P, self.geom.dV, sec, self.fast)
         ke = None
         if tangent:
@@ -113,7 +109,7 @@ class DisplacementFormulation:
                 dthc[..., :, None] * dthc[..., None, :])
             if d2th is not None:
                 A = A + dU[..., None, None] * d2th
-            ke = _stiffness(B, Bf, A, self.geom.dV, self._BT(B) if self.fast else None)
+            ke = self._stiffness(B, A, self.geom.dV)
         return ElementResponse(fe, ke, mat_resp.state, P, dU)
 
 
@@ -128,7 +124,7 @@ class MixedFormulation:
         # M_kl = int psi_k psi_l dV (e, k, l), inverted once: the reference volume is fixed.
         M = np.einsum("qk,ql,eq->ekl", self.psi, self.psi, geom.dV)
         self.Minv = np.linalg.inv(M)
-        self._flat, self._BT = _Flat(), _Transposed()
+        self._stiffness = _stiffness_of(fast)
 
     def project(self, f):
         """L2 projection of point values f (e, q) onto the pressure space, at the points."""
@@ -142,14 +138,13 @@ class MixedFormulation:
         dU, d2U = material.volumetric(theta_h, kin.finite)
         p_h = self.project(dU)
         P = mat_resp.stress + p_h[..., None, None] * dth
-        Bf = self._flat(B)
         fe = _forces(B, P, dV, sec, self.fast)
         ke = None
         if tangent:
             A = _material_tangent(mat_resp, sec)
             if d2th is not None:
                 A = A + p_h[..., None, None] * d2th
-            ke = _stiffness(B, Bf, A, dV, self._BT(B) if self.fast else None)
+            ke = self._stiffness(B, A, dV)
             Hm = np.einsum("qk,ql,eq,eq->ekl", self.psi, self.psi, d2U, dV)
             C = self.Minv @ Hm @ self.Minv  # (e, k, k)
             if self.fast:

@@ -64,7 +64,7 @@ class FiniteStrain:
         """
         if self.fast:
             Hc = np.ascontiguousarray(reduce2(H, section))
-            J, FinvT, d2J = compiled.block_jacobian(Hc, Hc.shape[-1])
+            J, FinvT, d2J = compiled.block_jacobian(Hc, *components(section))
             return J, J[..., None, None] * FinvT, d2J
         F = I3 + H
         if self.reduced:

@@ -19,6 +19,7 @@ from powdercompact.materials.j2_small import (
     radial_return_principal,
 )
 from powdercompact.materials.section import (
+    SECTION_COMPONENTS,
     block_trial,
     det2,
     from_eig2,
@@ -114,7 +115,7 @@ class J2(J2SmallStrain):
         the same steps and yield test; the numpy update_section is its reference."""
         shape = F.shape[:-2]
         n = int(np.prod(shape))
-        n_c = 5 if section == "axisymmetric" else 4
+        n_c = len(SECTION_COMPONENTS[section][0])
         P, K, Cp_inv, alpha = j2_section_update(
             np.ascontiguousarray(F).reshape(n, 3, 3),
             np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
