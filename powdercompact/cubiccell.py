@@ -13,6 +13,7 @@ face, 4 F_k / (4 L_m L_n)). Stresses are compressive magnitudes, strains E_k = l
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,14 +24,52 @@ AXES = "xyz"
 INWARD = {"x": (-1.0, 0.0, 0.0), "y": (0.0, -1.0, 0.0), "z": (0.0, 0.0, -1.0)}
 # the unit cell's wall names (what the load paths drive) -> the cubic cell's walls
 FROM_PATH = {"top": ("z",), "lateral": ("x", "y")}
-ARRAYS = ("simple_cubic",)
+ARRAYS = ("simple_cubic", "bcc", "fcc")
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """A cubic array of touching spheres of radius 1 for loading along the cube axes.
+
+    half_side: a0 / 2, the cell's half side L0 at the start (over R0); per_cell: particles per
+    cube a^3; families: {name: ((label, m), ...)} the neighbours whose contact planes lie in
+    the octant, the neighbour's centre at c = m * L (L the current half-sides); count: {name:
+    contacts of the family per particle}. The nearest neighbours touch at the start, the
+    second ones (along the cube axes, at a) lie beyond 2 R0 there (docs/theory.md section 11).
+    """
+
+    half_side: float
+    per_cell: int
+    families: dict
+    count: dict
+
+    def share(self, family: str) -> float:
+        """The fraction of one contact's patch inside the octant: count / (8 x planes there)."""
+        return self.count[family] / (8.0 * len(self.families[family]))
+
+
+AXIS_PLANES = tuple((k, tuple(2.0 if j == i else 0.0 for j in range(3)))
+                    for i, k in enumerate(AXES))
+LATTICES = {
+    "simple_cubic": Lattice(1.0, 1, {"nearest": AXIS_PLANES}, {"nearest": 6}),
+    "bcc": Lattice(2.0 / math.sqrt(3.0), 2,
+                   {"nearest": (("n111", (1.0, 1.0, 1.0)),), "second": AXIS_PLANES},
+                   {"nearest": 8, "second": 6}),
+    "fcc": Lattice(math.sqrt(2.0), 4,
+                   {"nearest": (("n110", (1.0, 1.0, 0.0)), ("n101", (1.0, 0.0, 1.0)),
+                                ("n011", (0.0, 1.0, 1.0))), "second": AXIS_PLANES},
+                   {"nearest": 12, "second": 6}),
+}
 
 
 def initial_density(array: str = "simple_cubic") -> float:
-    """The density of the undeformed array of touching spheres: pi / 6 for simple cubic."""
-    if array != "simple_cubic":
+    """The density of the undeformed array of touching spheres: the particles of one cube
+    over its volume, per_cell (4/3) pi / (2 L0)^3: pi / 6 (simple cubic), pi sqrt(3) / 8 =
+    0.6802 (BCC), pi / (3 sqrt 2) = 0.7405 (FCC)."""
+    if array not in LATTICES:
         raise ValueError(f"array {array!r}: built are {', '.join(ARRAYS)}")
-    return math.pi / 6.0
+    lat = LATTICES[array]
+    return lat.per_cell * (4.0 / 3.0) * math.pi / (2.0 * lat.half_side) ** 3
 
 
 def meridians(X, surface, node_sets) -> dict:
@@ -105,3 +144,79 @@ def _axial_and_lateral(out, radius, R0) -> dict:
     out["S"] = out["Sz"] - out["Sr"]
     out["As"] = 2.0 * (out["Ax_A0"] + out["Ay_A0"] + out["Az_A0"])
     return out
+
+
+# -- BCC and FCC (and the simple cubic cell through the same planes) ---------------------------
+FAMILY_INDEX = {"nearest": "1", "second": "2"}
+
+
+def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
+    """The quantities (dict) of the octant of a cubic array with lattice contact planes.
+
+    L: the cell's current half-sides (3,); x: current nodal positions (n, 3); walls: {label:
+    (wall, held nodes, lambda per held node, family)}; areas: the current tributary surface
+    area of each node (int N_a dA over the surface faces); volume: the meshed octant's
+    reference volume. Strains E_k = ln(L_k / L0); density = per_cell x 8 volume / (2L)^3;
+    Sigma_ii = (8 / V_cell) sum over the held nodes of R_i x_i (R = lambda n, the wall's force
+    on the particle; compressive magnitudes); per family (index 1 nearest, 2 second): the
+    contacts touching per particle n, their area per particle over 4 pi R0^2 (A_A0, the held
+    nodes' tributary areas over the octant's share of each patch), the equivalent radius of
+    one contact a = sqrt(area / pi) over R0, the mean pressure p = force / area and the
+    pressure's asymmetry about the line of centres m (docs/theory.md section 11).
+    """
+    L = np.asarray(L, dtype=np.float64)
+    E = np.log(L / (lattice.half_side * R0))
+    out = {f"E{k}": float(E[i]) for i, k in enumerate(AXES)}
+    out["Er"] = 0.5 * (out["Ex"] + out["Ey"])
+    out.update(H_R0=math.exp(out["Ez"]), R_R0=math.exp(out["Er"]),
+               density=lattice.per_cell * volume / float(np.prod(L)))
+    moment = np.zeros(3)  # sum of R_i x_i over the held nodes
+    fam = {f: {"F": 0.0, "A": 0.0, "touch": 0, "m": 0.0} for f in lattice.families}
+    for wall, held, lam, f in walls.values():
+        if not len(held):
+            continue
+        xs = x[held]
+        moment += (lam[:, None] * wall.normal(xs) * xs).sum(axis=0)
+        F, A = float(lam.sum()), float(areas[held].sum())
+        rec = fam[f]
+        rec["F"] += F
+        rec["A"] += A
+        rec["touch"] += 1
+        rec["m"] = max(rec["m"], pressure_asymmetry(wall, xs, lam, A / lattice.share(f)))
+    S = -(lattice.per_cell / float(np.prod(L))) * moment
+    out.update({f"S{k}": float(S[i]) for i, k in enumerate(AXES)})
+    out["Sr"] = 0.5 * (out["Sx"] + out["Sy"])
+    out["Sm"] = float(S.mean())
+    out["S"] = out["Sz"] - out["Sr"]
+    out["As"] = 0.0
+    for f, rec in fam.items():
+        i = FAMILY_INDEX[f]
+        share, planes = lattice.share(f), len(lattice.families[f])
+        touching = lattice.count[f] * rec["touch"] / planes
+        whole = rec["A"] / share / rec["touch"] if rec["touch"] else 0.0  # one contact's area
+        out[f"n{i}"] = touching
+        out[f"A{i}_A0"] = touching * whole / (4.0 * math.pi * R0**2)
+        out[f"a{i}_R0"] = math.sqrt(whole / math.pi) / R0
+        out[f"p{i}"] = rec["F"] / rec["A"] if rec["A"] > 0 else 0.0
+        out[f"m{i}"] = rec["m"]
+        out["As"] += out[f"A{i}_A0"]
+    out["a_R0"], out["pz"] = out["a1_R0"], out["p1"]  # the unit cell's names: the nearest
+    return out
+
+
+def pressure_asymmetry(wall, xs, lam, area) -> float:
+    """|first moment of the contact forces about the line of centres| / (force x radius) of
+    one whole contact (a = sqrt(area / pi)): zero when the pressure is symmetric about the line
+    (inversion about the contact point requires it). The octant's part of a patch cut by
+    mirror planes through the contact point (c_k = 0) is completed by reflection, which
+    cancels the moment's k component."""
+    F = float(lam.sum())
+    if F <= 0 or area <= 0:
+        return 0.0
+    c = wall.centre()
+    n = c / np.linalg.norm(c)
+    xi = xs - 0.5 * c
+    xi -= np.outer(xi @ n, n)  # in the plane, from the foot of the line of centres
+    M = (lam[:, None] * xi).sum(axis=0)
+    M[c == 0.0] = 0.0  # the whole patch's moment and force are the octant's / share alike
+    return float(np.linalg.norm(M) / (F * math.sqrt(area / math.pi)))

@@ -14,9 +14,20 @@ import functools
 
 import numpy as np
 
+from powdercompact.assembly.loads import face_load
 from powdercompact.assembly.system import MechanicalSystem
-from powdercompact.contact import PlaneWall
-from powdercompact.cubiccell import AXES, FROM_PATH, INWARD, initial_density, measures, meridians
+from powdercompact.contact import LatticePlaneWall, PlaneWall
+from powdercompact.cubiccell import (
+    AXES,
+    FROM_PATH,
+    INWARD,
+    LATTICES,
+    initial_density,
+    lattice_measures,
+    measures,
+    meridians,
+)
+from powdercompact.elements import get_family
 from powdercompact.solver.constraints import Constraints
 from powdercompact.unitcell import check_wall_names, particle_volume
 
@@ -49,10 +60,14 @@ class CubicCellModel:
                                        pressure=pressure)
         self.base = symmetry_constraints_3d(mesh)
         self.surface = np.asarray(mesh.node_sets["surface"])
-        self.walls = {k: PlaneWall(k, self.surface, self.R0, normal=INWARD[k])
-                      for k in self.wall_labels(walls)}
+        self.walls = self.make_walls(walls)
         self.lines = meridians(mesh.nodes, self.surface, mesh.node_sets)
         self.poles = {k: int(mesh.node_sets[f"pole_{k}"][0]) for k in AXES}
+
+    def make_walls(self, names) -> dict:
+        """The plane walls x_k = L_k for the unit cell's wall ``names``, touching the poles."""
+        return {k: PlaneWall(k, self.surface, self.R0, normal=INWARD[k])
+                for k in self.wall_labels(names)}
 
     def wall_labels(self, names) -> tuple[str, ...]:
         """This model's walls standing for the unit cell's ``names`` ("lateral" -> x, y)."""
@@ -120,3 +135,81 @@ class CubicCellModel:
     @property
     def force_floor(self) -> float:
         return 1e-5 * float(self.material.E) * self.R0**2
+
+
+class LatticeCellModel(CubicCellModel):
+    """The octant of one sphere of a simple cubic, BCC or FCC array, every contact a
+    contact.LatticePlaneWall (the bisector of the line of centres to a neighbour, moving with
+    the macroscopic stretch; docs/theory.md section 11, "BCC and FCC").
+
+    The cell's pose is its three half-sides L = L0 (e^Ex, e^Ey, e^Ez), L0 = a0 / 2; every
+    wall's position is L. The load paths drive it as the cubic cell: "top" is Ez, "lateral"
+    Ex = Ey; all the walls take part in every stage. Strain-controlled paths only: a free
+    strain (uniaxial, radial) or unloading needs the stretch found from the stresses, which
+    is not built (the model refuses them by name).
+    """
+
+    def __init__(self, mesh, material, *, R0=1.0, strain="finite", pressure="P0",
+                 walls=("top", "lateral"), array="bcc", families=None):
+        if array not in LATTICES:
+            raise ValueError(f"array {array!r}: built are {', '.join(LATTICES)}")
+        self.lattice = LATTICES[array]
+        self.families = tuple(families or self.lattice.families)
+        self.L0 = self.lattice.half_side * float(R0)
+        super().__init__(mesh, material, R0=R0, strain=strain, pressure=pressure, walls=walls,
+                         array=array)
+        self.faces = mesh.face_sets["surface"]
+        self.face_family = get_family(mesh.element).face
+
+    def make_walls(self, names) -> dict:
+        """One LatticePlaneWall per neighbour plane of the chosen families, at L = L0."""
+        self.family_of = {label: f for f in self.families
+                          for label, _ in self.lattice.families[f]}
+        start = np.full(3, self.L0)
+        return {label: LatticePlaneWall(label, self.surface, start, m)
+                for f in self.families for label, m in self.lattice.families[f]}
+
+    def wall_labels(self, names) -> tuple[str, ...]:
+        """Every wall, for a path that drives both strains; a free strain is refused."""
+        if set(names) != set(FROM_PATH):
+            raise ValueError(f"array {self.array!r}: a path with a free strain (walls "
+                             f"{sorted(names)}) needs the stretch found from the stresses, "
+                             "which is not built; allowed: isostatic, closed_die, proportional")
+        return tuple(self.walls)
+
+    def positions(self, path, start, t) -> dict:
+        """Every wall at the half-sides L = L0 (e^Er, e^Er, e^Ez) at control t of ``path``."""
+        Er, Ez = path.strains(start, t)
+        L = self.L0 * np.exp(np.array([Er, Er, Ez]))
+        return {k: L for k in self.walls}
+
+    def describe_positions(self, positions) -> str:
+        L = next(iter(positions.values()))
+        return ", ".join(f"E{k} = {np.log(v / self.L0):.4g}" for k, v in zip(AXES, L,
+                                                                             strict=True))
+
+    def tributary_areas(self, x) -> np.ndarray:
+        """(n,) int N_a dA over the surface faces in the current configuration x."""
+        one = np.array([1.0, 0.0, 0.0])
+        return face_load(x, self.faces, self.face_family,
+                         lambda X, n: np.broadcast_to(one, X.shape))[0::3]
+
+    def measure(self, u, f_int, active, engaged) -> dict:
+        """cubiccell.lattice_measures of the state u; stresses and pressures also over
+        sigma_y (*_sy)."""
+        x = self.mesh.nodes + u.reshape(-1, 3)
+        walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x), self.family_of[k])
+                 for k, w in self.walls.items() if k in engaged}
+        L = next(iter(self.walls.values())).position
+        out = lattice_measures(self.R0, self.lattice, L, x, walls, self.tributary_areas(x),
+                               self.volume)
+        sy = getattr(self.material, "sigma_y", None) or 1.0
+        for key in ("Sx", "Sy", "Sz", "Sr", "Sm", "S", "p1", "p2", "pz"):
+            if key in out:
+                out[f"{key}_sy"] = out[key] / sy
+        return out
+
+    @property
+    def initial_density(self) -> float:
+        """fill x the array's density: per_cell x 8 x the octant's volume over (2 L0)^3."""
+        return self.lattice.per_cell * self.volume / self.L0**3

@@ -6,10 +6,11 @@ from powdercompact.contact.wall import (
     CircleWall,
     ContactWall,
     CylinderWall,
+    LatticePlaneWall,
     PlaneWall,
     SphereWall,
     flat_wall,
 )
 
-__all__ = ["WALLS", "CircleWall", "ContactWall", "CylinderWall", "PlaneWall", "SphereWall",
-           "flat_wall"]
+__all__ = ["WALLS", "CircleWall", "ContactWall", "CylinderWall", "LatticePlaneWall", "PlaneWall",
+           "SphereWall", "flat_wall"]

@@ -202,6 +202,104 @@ class PlaneWall(ContactWall):
         return float((a / float(self.n @ self.direction)).max())
 
 
+class LatticePlaneWall(ContactWall):
+    """The contact with one neighbour of a cubic array: the rigid plane bisecting the line of
+    centres, its pose set by the cell's stretch (docs/theory.md section 11, "BCC and FCC").
+
+    ``position`` is the cell's three half-sides L = (Lx, Ly, Lz) (a vector: the wall has the
+    three degrees of freedom of the macroscopic stretch U = diag(L / L0)); the neighbour's
+    centre is c = m * L (componentwise; ``multiple`` m, e.g. (1, 1, 1) for BCC, (1, 1, 0) for
+    FCC, (2, 0, 0) for the neighbour along x), so it moves affinely, c = U c0. The wall is the
+    plane c . x = |c|^2 / 2 (normal c / |c|, distance |c| / 2 from the particle's centre at the
+    origin), the body on the side nearer the centre.
+
+    ``mirrors``: the planes x_k = 0 are mirror planes of the array (the octant's rollers). A
+    point on one meets this wall and its mirror image together, so there the wall acts through
+    its trace in the mirror plane: the normal with its k component removed (renormalised) and
+    the gap measured within the plane (the mirrored wall is implied elsewhere in the octant,
+    since c_k x_k >= 0 there).
+    """
+
+    name = "lattice_plane"
+    sections = ("3d",)
+
+    def __init__(self, label, candidates, position, multiple, mirrors=True):
+        self.label = label
+        self.candidates = np.asarray(candidates, dtype=np.int64)
+        self.multiple = np.asarray(multiple, dtype=np.float64).reshape(3)
+        if not (np.all(self.multiple >= 0) and self.multiple.any()):
+            raise ValueError(f"wall {label!r}: multiple must be a non-zero vector of "
+                             f"non-negative components (x, y, z), got {tuple(self.multiple)}")
+        self.mirrors = bool(mirrors)
+        self.position = position
+        self.direction = self.multiple / np.linalg.norm(self.multiple)  # retreat at the start
+
+    @property
+    def position(self) -> np.ndarray:
+        return self._position
+
+    @position.setter
+    def position(self, value):
+        L = np.array(value, dtype=np.float64).reshape(-1)
+        if L.shape != (3,) or not np.all(np.isfinite(L) & (L > 0)):
+            raise ValueError(f"wall {self.label!r}: position is the cell's half-sides "
+                             f"(Lx, Ly, Lz) > 0, got {value!r}")
+        self._position = L
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def centre(self, position=None) -> np.ndarray:
+        """The neighbour's centre c = m * L."""
+        return self.multiple * (self.position if position is None else np.asarray(position))
+
+    def _plane(self, x, position=None):
+        """(n, d) per point: the plane's unit normal away from the centre and its distance,
+        reduced to the trace in a mirror plane for points on one."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
+        c = self.centre(position)
+        norm = float(np.sqrt(c @ c))
+        n = np.broadcast_to(c / norm, x.shape).copy()
+        d = np.full(len(x), 0.5 * norm)
+        if self.mirrors:
+            on = (np.abs(x) <= 1e-12 * norm) & (n != 0.0)
+            rows = on.any(axis=1)
+            if rows.any():
+                m = np.where(on[rows], 0.0, n[rows])
+                s = np.linalg.norm(m, axis=1)
+                # a mirror plane parallel to the wall (s = 0) never meets it: gap infinite
+                safe = np.where(s > 0.0, s, 1.0)
+                n[rows] = np.where((s > 0.0)[:, None], m / safe[:, None], n[rows])
+                d[rows] = np.where(s > 0.0, d[rows] / safe, np.inf)
+        return np.where(np.abs(n) < AXIS_TOL, 0.0, n), d
+
+    def gap(self, x, position=None):
+        n, d = self._plane(x, position)
+        return d - _dot_rows(n, np.asarray(x, dtype=np.float64).reshape(-1, 3))
+
+    def normal(self, x):
+        return -self._plane(x)[0]
+
+    def dgap_dposition(self, x):
+        """(n, 3) dg/dL_k at fixed x (the stretch's three components), away from the mirror
+        planes: g = |c| / 2 - c . x / |c| with c = m * L."""
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
+        c = self.centre()
+        norm = float(np.sqrt(c @ c))
+        dg_dc = c / (2.0 * norm) - x / norm + np.outer(x @ c, c) / norm**3
+        return dg_dc * self.multiple
+
+    def touching_position(self, x):
+        raise NotImplementedError(f"{self.describe()}: a lattice wall is placed by the cell's "
+                                  "stretch, not by the points it touches")
+
+    def describe(self) -> str:
+        L = ", ".join(f"{v:.6g}" for v in self.position)
+        return f"{self.name} wall {self.label!r} (neighbour at m = {tuple(self.multiple)} x L, " \
+               f"L = ({L}))"
+
+
 def flat_wall(label, candidates, position, normal="z") -> PlaneWall:
     """The unit cell's flat wall x_r = position (``normal='r'``) or x_z = position, with the
     body below it: a PlaneWall with the normal -e_r or -e_z."""

@@ -58,9 +58,17 @@ def grid_params(n: int, element: str) -> np.ndarray:
     return np.linspace(0.0, 1.0, get_family(element).degree * n + 1)
 
 
-def _st(n, element, grading):
-    """Graded patch parameters, fine at 0 (the pole)."""
-    return stretch(grid_params(n, element), np.log(grading))
+FOCUS = ("poles", "contacts")  # where the surface cells are finest (SphereOctant's focus)
+
+
+def _st(n, element, grading, focus="poles"):
+    """Graded patch parameters: fine at 0 (the pole), or for focus "contacts" fine at both
+    ends, each half graded as a whole side of n / 2 cells (n is even)."""
+    p = grid_params(n, element)
+    if focus == "poles":
+        return stretch(p, np.log(grading))
+    half = 0.5 * stretch(2.0 * np.minimum(p, 1.0 - p), np.log(grading))
+    return np.where(p <= 0.5, half, 1.0 - half)
 
 
 def _symmetry_sets(nodes, R0, tol):
@@ -81,17 +89,25 @@ class SphereOctant(SolidMesh):
     Grading (fixed maps, so refinement keeps it): along the surface, cell sizes grow
     geometrically from the three poles to the body diagonal, ``grading`` being the limit ratio of
     the last to the first cell; radially the cells shrink towards the surface by
-    ``radial_grading``. Node sets "x0", "y0", "z0" (symmetry planes), "surface", "pole_x",
-    "pole_y", "pole_z"; face sets "x0", "y0", "z0", "surface" (outward).
+    ``radial_grading``. ``focus = "contacts"`` grades each patch side from both ends towards
+    its middle instead: fine at the poles and also along the patch edges, where the contacts
+    of the BCC (the body diagonal, the patches' common corner) and FCC arrays (the face
+    diagonals on the symmetry planes, corners of two patches) start (docs/theory.md section
+    11). Node sets "x0", "y0", "z0" (symmetry planes), "surface", "pole_x", "pole_y",
+    "pole_z"; face sets "x0", "y0", "z0", "surface" (outward).
     """
 
-    def __init__(self, R0=1.0, level=0, element="H8", grading=3.0, radial_grading=1.5):
+    def __init__(self, R0=1.0, level=0, element="H8", grading=3.0, radial_grading=1.5,
+                 focus="poles"):
+        if focus not in FOCUS:
+            raise ValueError(f"focus {focus!r}: allowed {', '.join(FOCUS)}")
+        self.focus = focus
         graded_sizes(self, R0, level, grading, radial_grading, N0, M0)
         super().__init__(element)
 
     def _grids(self):
         """Grids (Ni, Nj, Nk, 3) of the core and of the three patches."""
-        u = _st(self.n, self.element, self.grading)
+        u = _st(self.n, self.element, self.grading, self.focus)
         w = 1.0 - stretch(1.0 - grid_params(self.m, self.element), np.log(self.radial_grading))
         c = tuple(self.R0 * v for v in CORE)
         core = core_map(*np.meshgrid(u, u, u, indexing="ij"), corners=c)

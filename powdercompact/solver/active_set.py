@@ -88,6 +88,26 @@ def _corrections(hold, X, u, frames):
     return out
 
 
+def _base_in_frames(base, frames, dim):
+    """(dofs, values) of the base conditions with each component of a node that a wall put
+    into a rotated frame expressed in that frame: a roller u_k = v on a symmetry plane is the
+    frame's axis along e_k (a tilted wall touching a node on a mirror plane acts in the plane,
+    so its frame has e_k as an axis: contact.LatticePlaneWall)."""
+    new = [i for i in frames if i not in base.frames]
+    if not new:
+        return base.dofs, base.values
+    dofs, values = base.dofs.copy(), np.array(base.values, dtype=np.float64)
+    for j in np.nonzero(np.isin(dofs // dim, new))[0]:
+        i, k = divmod(int(dofs[j]), dim)
+        col = frames[i][:, k]  # the local components of e_k
+        a = int(np.argmax(np.abs(col)))
+        if abs(abs(col[a]) - 1.0) > FRAME_TOL:
+            raise ValueError(f"node {i}: the condition on its component {k} is not along an "
+                             "axis of the frame a wall put it in")
+        dofs[j], values[j] = dim * i + a, col[a] * values[j]
+    return dofs, values
+
+
 def contact_constraints(base, walls, active, X, u0) -> Constraints:
     """The base conditions plus every active node held on its wall (curved walls linearised at
     u0 and re-linearised by Newton through ``relinearise``)."""
@@ -103,6 +123,7 @@ def contact_constraints(base, walls, active, X, u0) -> Constraints:
         vals.append(v)
         if w.curved:
             holds.append(hold)
+    dofs[0], vals[0] = _base_in_frames(base, frames, X.shape[1])
     dofs = np.concatenate(dofs)
     vals = np.concatenate(vals)
     dofs, first = np.unique(dofs, return_index=True)
