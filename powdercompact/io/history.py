@@ -27,8 +27,14 @@ HISTORY_COLUMNS = (
 )
 # The cubic cell's per-axis columns (section "3d"), written after As.
 SOLID_COLUMNS = ("Ex", "Ey", "Sx_sy", "Sy_sy", "px_sy", "py_sy", "Ax_A0", "Ay_A0")
+# The BCC and FCC cells' columns per contact family (1 nearest, 2 second neighbours): contacts
+# touching per particle, one contact's equivalent radius, mean pressure, the family's area per
+# particle over A0, the pressure's asymmetry about the line of centres (docs/theory.md 11).
+LATTICE_COLUMNS = tuple(f"{q}{i}{s}" for i in (1, 2)
+                        for q, s in (("n", ""), ("a", "_R0"), ("p", "_sy"), ("A", "_A0"),
+                                     ("m", "")))
 _AT = HISTORY_COLUMNS.index("newton_iterations")
-ALL_COLUMNS = HISTORY_COLUMNS[:_AT] + SOLID_COLUMNS + HISTORY_COLUMNS[_AT:]
+ALL_COLUMNS = HISTORY_COLUMNS[:_AT] + SOLID_COLUMNS + LATTICE_COLUMNS + HISTORY_COLUMNS[_AT:]
 # The solver's counters (solver.counters) per increment, rejected attempts included.
 COUNTER_COLUMNS = ("attempts", "newton_runs", "factorisations", "evaluations")
 INTEGER_COLUMNS = frozenset({"step", "newton_iterations", *COUNTER_COLUMNS})

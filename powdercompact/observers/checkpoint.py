@@ -188,7 +188,8 @@ def load_checkpoint(path: str | os.PathLike) -> Checkpoint:
         u=files["u"].astype(np.float64),
         material={k: v.copy() for k, v in groups["material"].items()},
         active={k: v.astype(np.int64) for k, v in groups["active"].items()},
-        positions={k: float(v) for k, v in groups["positions"].items()},
+        positions={k: float(v) if v.ndim == 0 else v.astype(np.float64)  # a lattice wall: L
+                   for k, v in groups["positions"].items()},
         step=int(files["step"]),
         stage=int(files["stage"]),
     )

@@ -40,6 +40,7 @@ from powdercompact.io.history import (
     ALL_COLUMNS,
     COUNTER_COLUMNS,
     INTEGER_COLUMNS,
+    LATTICE_COLUMNS,
     HistoryWriter,
 )
 from powdercompact.unitcell import SECTIONS, WALL_COLUMNS
@@ -57,10 +58,14 @@ SOLID_ALWAYS = (*AXISYMMETRIC_ONLY, "Ex", "Ey", "Sx_sy", "Sy_sy")
 ZERO_WITHOUT_WALL = ("Sr_sy", "Sz_sy", "Sx_sy", "Sy_sy")
 
 
-def history_columns(walls, section: str) -> tuple[str, ...]:
-    """The history columns a run with these walls and this section writes (docs/scene.md order)."""
+def history_columns(walls, section: str, array: str | None = None) -> tuple[str, ...]:
+    """The history columns a run with these walls and this section writes (docs/scene.md
+    order); a BCC or FCC cell (``array``) writes its contact families instead of walls."""
     if section not in (*SECTIONS, "3d"):
         raise ValueError(f"unknown section {section!r}; allowed: {', '.join(SECTIONS)}, 3d")
+    if array in ("bcc", "fcc"):
+        cols = {*ALWAYS, *SOLID_ALWAYS, *LATTICE_COLUMNS}
+        return tuple(c for c in ALL_COLUMNS if c in cols)
     cols = set(ALWAYS)
     for w in walls:
         cols.update(WALL_COLUMNS[w][section])

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from powdercompact.cubicmodel import CubicCellModel
+from powdercompact.cubicmodel import CubicCellModel, LatticeCellModel
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
 from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, SphereOctant, read_mesh
@@ -34,7 +34,7 @@ def build_mesh(scene):
                                     surface_refinement=m.surface_refinement)
         return QuarterDisk(g.radius, m.level, m.element, m.grading)
     if g.kind == "sphere3d":
-        return SphereOctant(g.radius, m.level, m.element, m.grading)
+        return SphereOctant(g.radius, m.level, m.element, m.grading, focus=m.focus)
     if g.kind == "rectangle":
         return _rectangle_mesh(g, m)
     return _file_mesh(g.file, m.element)
@@ -112,10 +112,12 @@ def build_material(scene):
 def build_model(scene):
     """The UnitCellModel of a scene: mesh, material, section, strain, pressure, walls and the
     shape of each wall given a [walls.<label>] table (the registered class and its keys); a
-    sphere3d scene the CubicCellModel of its array (plane walls only)."""
+    sphere3d scene the CubicCellModel (simple cubic: plane walls) or the LatticeCellModel
+    (bcc, fcc: lattice contact planes) of its array."""
 
     if scene.geometry.kind == "sphere3d":
-        return CubicCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
+        cls = CubicCellModel if scene.geometry.array == "simple_cubic" else LatticeCellModel
+        return cls(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                               strain=scene.kinematics.strain, pressure=scene.mesh.pressure,
                               walls=scene.walls(), array=scene.geometry.array)
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,

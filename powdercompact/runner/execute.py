@@ -136,7 +136,7 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
     reset_peak_memory()
     scene_dict = scene.to_dict()
     digest = model_digest(model, scene_dict)
-    columns = history_columns(scene.walls(), scene.geometry.section)
+    columns = history_columns(scene.walls(), scene.geometry.section, scene.geometry.array)
     extra = {"history_columns": list(columns), "stages": [], "warnings": list(warnings)}
     if scene.accuracy is not None:  # what the calibration chose for the asked accuracy
         extra["accuracy"] = {"target": scene.accuracy.target, **scene.accuracy.choice}

@@ -20,14 +20,15 @@ SOLID_ELEMENTS = tuple(SOLID_MIXED_PAIRS)
 # The [mesh] keys each built-in geometry uses; a mesh file brings its own nodes.
 MESH_KEYS_USED = {"sphere": ("level", "grading", "surface_refinement"),
                   "cylinder": ("level", "grading", "surface_refinement"),
-                  "rectangle": ("nx", "ny"), "mesh": (), "sphere3d": ("level", "grading")}
-MESH_KEYS = ("level", "grading", "surface_refinement", "nx", "ny")  # the geometry-specific keys
+                  "rectangle": ("nx", "ny"), "mesh": (), "sphere3d": ("level", "grading", "focus")}
+# the geometry-specific keys
+MESH_KEYS = ("level", "grading", "surface_refinement", "nx", "ny", "focus")
 
 
 class Geometry(_Table):
     kind: Literal["sphere", "cylinder", "rectangle", "mesh", "sphere3d"] = "sphere"
     section: Literal["axisymmetric", "plane_strain", "3d"] | None = None
-    array: Literal["simple_cubic"] | None = None
+    array: Literal["simple_cubic", "bcc", "fcc"] | None = None
     radius: float = Field(1.0, ge=1e-6, le=1e6)
     width: float | None = Field(None, ge=1e-6, le=1e6)
     height: float | None = Field(None, ge=1e-6, le=1e6)
@@ -101,6 +102,8 @@ class MeshSpec(_Table):
     surface_refinement: int = 1
     nx: int = Field(8, ge=1, le=512)
     ny: int = Field(8, ge=1, le=512)
+    # the octant's surface grading: towards the poles, or also towards the BCC/FCC contacts
+    focus: Literal["poles", "contacts"] = "poles"
 
     @field_validator("surface_refinement")
     @classmethod

@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
 
 from powdercompact.contact import WALLS
+from powdercompact.cubiccell import initial_density
 from powdercompact.loadpaths.paths import LOADPATHS
 from powdercompact.materials import MATERIALS
 from powdercompact.scene.accuracy import Accuracy, accuracy_problems
@@ -93,8 +94,8 @@ class Scene(_Table):
         if self.scene.name is None:
             self.scene.name = (info.context or {}).get("stem") or "scene"
         problems = self._element_problems() + accuracy_problems(self)
-        problems += (self._idle_mesh_keys() + self._wall_problems() + self._stage_problems()
-                     + self._frame_problems())
+        problems += (self._idle_mesh_keys() + self._wall_problems() + self._array_problems()
+                     + self._stage_problems() + self._frame_problems())
         if problems:
             raise ValueError("\n".join(problems))
         return self
@@ -161,10 +162,23 @@ class Scene(_Table):
             return [f'[walls.{wall}] shape = "{shape.shape}": {exc}']
         return []
 
+    def _array_problems(self) -> list[str]:
+        """A BCC or FCC cell runs the paths that drive both strains (its stretch is not yet
+        found from the stresses: docs/theory.md section 11)."""
+        if self.geometry.array not in ("bcc", "fcc"):
+            return []
+        return [f'[load.stage {n}] kind: array = "{self.geometry.array}" runs the paths that '
+                f"drive both strains (isostatic, closed_die, proportional); {s.kind} leaves a "
+                "strain free, which needs the stretch found from the stresses (not built)"
+                for n, s in enumerate(self.stages, 1)
+                if set(s.load_path().walls) != {"top", "lateral"}]
+
     def _stage_problems(self) -> list[str]:
         """Order of stages and reachability of their targets, before any work (the exact
         particle's volume; the model's is checked again once it is built)."""
         initial = 1.0 if self.geometry.kind == "rectangle" else None  # it fills its cell
+        if self.geometry.array in ("bcc", "fcc"):
+            initial = initial_density(self.geometry.array)
         return target_problems(self.stages, self.geometry.section, initial,
                                self.perfectly_plastic)
 
@@ -173,6 +187,8 @@ class Scene(_Table):
         if initial is None:
             initial = 1.0 if self.geometry.kind == "rectangle" else density_at(
                 0.0, 0.0, self.geometry.section)
+            if self.geometry.array in ("bcc", "fcc"):
+                initial = initial_density(self.geometry.array)
         return [f"[output] vtk_at_density (item {i}): must exceed the initial density "
                 f"{initial:.4g} and be below {FULL_DENSITY:g} (got {d!r})"
                 for i, d in enumerate(self.output.vtk_at_density, 1)
