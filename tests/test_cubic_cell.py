@@ -44,7 +44,7 @@ def test_sphere3d_scene_defaults():
 
 
 @pytest.mark.parametrize(("geometry", "mesh", "words"), [
-    ({"array": "bcc"}, {}, ["[geometry] array", "simple_cubic"]),
+    ({"array": "hcp"}, {}, ["[geometry] array", "simple_cubic"]),
     ({"section": "axisymmetric"}, {}, ["section", '"3d"']),
     ({}, {"element": "Q4"}, ["[mesh] element", "H8, H27"]),
     ({}, {"element": "H8", "pressure": "P1"}, ["pressure", "H8/P0"]),
