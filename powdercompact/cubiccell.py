@@ -162,7 +162,9 @@ def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
     contacts touching per particle n, their area per particle over 4 pi R0^2 (A_A0, the held
     nodes' tributary areas over the octant's share of each patch), the equivalent radius of
     one contact a = sqrt(area / pi) over R0, the mean pressure p = force / area and the
-    pressure's asymmetry about the line of centres m (docs/theory.md section 11).
+    pressure's asymmetry about the line of centres m (docs/theory.md section 11); Sk_work =
+    (8 / V_cell) sum lambda n_k (c_k - x_k), the stress whose power is the walls' over dE_k
+    (equal to Sigma_kk where the pressure is symmetric about each line of centres).
     """
     L = np.asarray(L, dtype=np.float64)
     E = np.log(L / (lattice.half_side * R0))
@@ -171,12 +173,15 @@ def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
     out.update(H_R0=math.exp(out["Ez"]), R_R0=math.exp(out["Er"]),
                density=lattice.per_cell * volume / float(np.prod(L)))
     moment = np.zeros(3)  # sum of R_i x_i over the held nodes
+    work = np.zeros(3)  # sum of lambda dg/dE_i: what the stretch's power sees
     fam = {f: {"F": 0.0, "A": 0.0, "touch": 0, "m": 0.0} for f in lattice.families}
     for wall, held, lam, f in walls.values():
         if not len(held):
             continue
         xs = x[held]
         moment += (lam[:, None] * wall.normal(xs) * xs).sum(axis=0)
+        c = wall.centre()
+        work += (lam[:, None] * (c / np.linalg.norm(c)) * (c - xs)).sum(axis=0)
         F, A = float(lam.sum()), float(areas[held].sum())
         rec = fam[f]
         rec["F"] += F
@@ -185,6 +190,8 @@ def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
         rec["m"] = max(rec["m"], pressure_asymmetry(wall, xs, lam, A / lattice.share(f)))
     S = -(lattice.per_cell / float(np.prod(L))) * moment
     out.update({f"S{k}": float(S[i]) for i, k in enumerate(AXES)})
+    W = (lattice.per_cell / float(np.prod(L))) * work
+    out.update({f"S{k}_work": float(W[i]) for i, k in enumerate(AXES)})
     out["Sr"] = 0.5 * (out["Sx"] + out["Sy"])
     out["Sm"] = float(S.mean())
     out["S"] = out["Sz"] - out["Sr"]

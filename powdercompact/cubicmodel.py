@@ -144,9 +144,10 @@ class LatticeCellModel(CubicCellModel):
 
     The cell's pose is its three half-sides L = L0 (e^Ex, e^Ey, e^Ez), L0 = a0 / 2; every
     wall's position is L. The load paths drive it as the cubic cell: "top" is Ez, "lateral"
-    Ex = Ey; all the walls take part in every stage. Strain-controlled paths only: a free
-    strain (uniaxial, radial) or unloading needs the stretch found from the stresses, which
-    is not built (the model refuses them by name).
+    Ex = Ey; all the walls take part in every stage. Strain-controlled paths only: with a
+    free strain (uniaxial, radial, unloading) Sigma_xx = 0 would need every nearest contact
+    open (each pushes along x too), so the free strain is not determined by frictionless
+    planes (docs/theory.md section 11); the model refuses those paths by name.
     """
 
     def __init__(self, mesh, material, *, R0=1.0, strain="finite", pressure="P0",
@@ -173,8 +174,9 @@ class LatticeCellModel(CubicCellModel):
         """Every wall, for a path that drives both strains; a free strain is refused."""
         if set(names) != set(FROM_PATH):
             raise ValueError(f"array {self.array!r}: a path with a free strain (walls "
-                             f"{sorted(names)}) needs the stretch found from the stresses, "
-                             "which is not built; allowed: isostatic, closed_die, proportional")
+                             f"{sorted(names)}) is not determined by frictionless contacts "
+                             "(docs/theory.md section 11); allowed: isostatic, closed_die, "
+                             "proportional")
         return tuple(self.walls)
 
     def positions(self, path, start, t) -> dict:

@@ -191,6 +191,8 @@ def test_isostatic_lattice_loads_the_axes_alike(array, density, n1):
     assert m["Sz"] > 0 and m["p1"] > m["Sz"]
     assert (m["n1"], m["n2"]) == (n1, 0.0)
     assert m["m1"] < 1e-6
+    for k in "xyz":  # a symmetric pressure: the stress is the work conjugate of the strain
+        assert m[f"S{k}_work"] == pytest.approx(m[f"S{k}"], rel=1e-6)
 
 
 def test_closed_die_bcc_holds_the_lateral_strains():
@@ -205,6 +207,9 @@ def test_closed_die_bcc_holds_the_lateral_strains():
     assert m["Sx"] == pytest.approx(m["Sy"], rel=1e-9)
     assert 0 < m["Sz"] < m["Sx"]
     assert m["m1"] > 0.01
+    # the asymmetric pressure parts the average stress from the strain's conjugate (measured
+    # Sz_work / Sz - 1 = -5.5 %, Sx_work / Sx - 1 = +2.6 % here; docs/theory.md section 11)
+    assert m["Sz_work"] < 0.99 * m["Sz"]
 
 
 def scene(array, stage, mesh=None):

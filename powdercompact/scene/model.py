@@ -163,13 +163,16 @@ class Scene(_Table):
         return []
 
     def _array_problems(self) -> list[str]:
-        """A BCC or FCC cell runs the paths that drive both strains (its stretch is not yet
-        found from the stresses: docs/theory.md section 11)."""
+        """A BCC or FCC cell runs the paths that drive both strains: a free strain (uniaxial,
+        radial, unloading) is not determined by its frictionless contacts (docs/theory.md
+        section 11)."""
         if self.geometry.array not in ("bcc", "fcc"):
             return []
         return [f'[load.stage {n}] kind: array = "{self.geometry.array}" runs the paths that '
                 f"drive both strains (isostatic, closed_die, proportional); {s.kind} leaves a "
-                "strain free, which needs the stretch found from the stresses (not built)"
+                "strain free, and every nearest contact of the array pushes along that strain "
+                "too, so with frictionless planes the free strain is not determined "
+                "(docs/theory.md section 11, \"BCC and FCC\")"
                 for n, s in enumerate(self.stages, 1)
                 if set(s.load_path().walls) != {"top", "lateral"}]
 
