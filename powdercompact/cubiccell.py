@@ -150,18 +150,64 @@ def _axial_and_lateral(out, radius, R0) -> dict:
 FAMILY_INDEX = {"nearest": "1", "second": "2"}
 
 
-def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
+def contact_lines(X, surface, direction) -> list[list[np.ndarray]]:
+    """The surface node lines through the contact point R0 ``direction`` (reference X), per
+    plane through the line of centres: [[half-line, ...] per plane], each half-line ordered
+    outwards from the point. The mirror planes x_k = 0 that hold the point are used (the
+    cube cell's meridians of a pole); where they are fewer than two, the planes x_i = x_j
+    holding it are added (the patch edges through the BCC and FCC points)."""
+    p = np.asarray(direction, dtype=np.float64)
+    p = p / np.linalg.norm(p)
+    mirrors = [np.eye(3)[k] for k in range(3) if abs(p[k]) < 1e-12]
+    diagonals = [(np.eye(3)[i] - np.eye(3)[j]) / math.sqrt(2.0) for i in range(3)
+                 for j in range(i + 1, 3) if abs(p[i] - p[j]) < 1e-12]
+    planes = mirrors if len(mirrors) >= 2 else mirrors + diagonals
+    Xs = X[surface]
+    out = []
+    for q in planes:
+        on = np.abs(Xs @ q) <= 1e-9 * np.abs(Xs).max()
+        t = np.cross(q, p)
+        halves = []
+        for side in (1.0, -1.0):
+            nodes = surface[on & (side * (Xs @ t) >= -1e-12)]
+            angle = np.arccos(np.clip(X[nodes] @ p / np.linalg.norm(X[nodes], axis=1), -1, 1))
+            nodes = nodes[np.argsort(angle, kind="stable")]
+            if len(nodes) >= 3 and angle.min() < 1e-6:  # arccos near 1: ~1e-8 at the point
+                halves.append(nodes)
+        if halves:
+            out.append(halves)
+    return out
+
+
+def contact_radius(wall, x, lines, held) -> float:
+    """One contact's equivalent radius: per plane the geometric mean of its half-lines' edges
+    (unitcell.contact_extent: between nodes from g^(2/3), the coordinate the distance from the
+    current line of centres), then the geometric mean over the planes (sqrt(a_x a_y) at a
+    pole, as the cube cell's patch_semi_axes)."""
+    c = wall.centre()
+    n = c / np.linalg.norm(c)
+    per_plane = []
+    for halves in lines:
+        edges = []
+        for nodes in halves:
+            xs = x[nodes]
+            coord = np.linalg.norm(xs - np.outer(xs @ n, n), axis=1)
+            edges.append(contact_extent(coord, wall.gap(xs), np.isin(nodes, held)))
+        per_plane.append(math.prod(edges) ** (1.0 / len(edges)))
+    return math.prod(per_plane) ** (1.0 / len(per_plane)) if per_plane else 0.0
+
+
+def lattice_measures(R0, lattice, L, x, walls, volume) -> dict:
     """The quantities (dict) of the octant of a cubic array with lattice contact planes.
 
     L: the cell's current half-sides (3,); x: current nodal positions (n, 3); walls: {label:
-    (wall, held nodes, lambda per held node, family)}; areas: the current tributary surface
-    area of each node (int N_a dA over the surface faces); volume: the meshed octant's
-    reference volume. Strains E_k = ln(L_k / L0); density = per_cell x 8 volume / (2L)^3;
-    Sigma_ii = (8 / V_cell) sum over the held nodes of R_i x_i (R = lambda n, the wall's force
-    on the particle; compressive magnitudes); per family (index 1 nearest, 2 second): the
-    contacts touching per particle n, their area per particle over 4 pi R0^2 (A_A0, the held
-    nodes' tributary areas over the octant's share of each patch), the equivalent radius of
-    one contact a = sqrt(area / pi) over R0, the mean pressure p = force / area and the
+    (wall, held nodes, lambda per held node, family, contact radius)}; volume: the meshed
+    octant's reference volume. Strains E_k = ln(L_k / L0); density = per_cell x 8 volume /
+    (2L)^3; Sigma_ii = (8 / V_cell) sum over the held nodes of R_i x_i (R = lambda n, the
+    wall's force on the particle; compressive magnitudes); per family (index 1 nearest, 2
+    second): the contacts touching per particle n, one contact's equivalent radius a over R0
+    (the mean of the family's), their area per particle over 4 pi R0^2 (A_A0), the mean
+    pressure p = force / area (each contact's force the octant's over its share) and the
     pressure's asymmetry about the line of centres m (docs/theory.md section 11); Sk_work =
     (8 / V_cell) sum lambda n_k (c_k - x_k), the stress whose power is the walls' over dE_k
     (equal to Sigma_kk where the pressure is symmetric about each line of centres).
@@ -175,19 +221,20 @@ def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
     moment = np.zeros(3)  # sum of R_i x_i over the held nodes
     work = np.zeros(3)  # sum of lambda dg/dE_i: what the stretch's power sees
     fam = {f: {"F": 0.0, "A": 0.0, "touch": 0, "m": 0.0} for f in lattice.families}
-    for wall, held, lam, f in walls.values():
+    for wall, held, lam, f, radius in walls.values():
         if not len(held):
             continue
         xs = x[held]
         moment += (lam[:, None] * wall.normal(xs) * xs).sum(axis=0)
         c = wall.centre()
         work += (lam[:, None] * (c / np.linalg.norm(c)) * (c - xs)).sum(axis=0)
-        F, A = float(lam.sum()), float(areas[held].sum())
+        share = lattice.share(f)
+        F, A = float(lam.sum()) / share, math.pi * radius**2  # one whole contact
         rec = fam[f]
         rec["F"] += F
         rec["A"] += A
         rec["touch"] += 1
-        rec["m"] = max(rec["m"], pressure_asymmetry(wall, xs, lam, A / lattice.share(f)))
+        rec["m"] = max(rec["m"], pressure_asymmetry(wall, xs, lam, A))
     S = -(lattice.per_cell / float(np.prod(L))) * moment
     out.update({f"S{k}": float(S[i]) for i, k in enumerate(AXES)})
     W = (lattice.per_cell / float(np.prod(L))) * work
@@ -198,9 +245,8 @@ def lattice_measures(R0, lattice, L, x, walls, areas, volume) -> dict:
     out["As"] = 0.0
     for f, rec in fam.items():
         i = FAMILY_INDEX[f]
-        share, planes = lattice.share(f), len(lattice.families[f])
-        touching = lattice.count[f] * rec["touch"] / planes
-        whole = rec["A"] / share / rec["touch"] if rec["touch"] else 0.0  # one contact's area
+        touching = lattice.count[f] * rec["touch"] / len(lattice.families[f])
+        whole = rec["A"] / rec["touch"] if rec["touch"] else 0.0  # one contact's mean area
         out[f"n{i}"] = touching
         out[f"A{i}_A0"] = touching * whole / (4.0 * math.pi * R0**2)
         out[f"a{i}_R0"] = math.sqrt(whole / math.pi) / R0

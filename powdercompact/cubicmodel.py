@@ -14,7 +14,6 @@ import functools
 
 import numpy as np
 
-from powdercompact.assembly.loads import face_load
 from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.contact import LatticePlaneWall, PlaneWall
 from powdercompact.cubiccell import (
@@ -22,12 +21,13 @@ from powdercompact.cubiccell import (
     FROM_PATH,
     INWARD,
     LATTICES,
+    contact_lines,
+    contact_radius,
     initial_density,
     lattice_measures,
     measures,
     meridians,
 )
-from powdercompact.elements import get_family
 from powdercompact.solver.constraints import Constraints
 from powdercompact.unitcell import check_wall_names, particle_volume
 
@@ -159,8 +159,8 @@ class LatticeCellModel(CubicCellModel):
         self.L0 = self.lattice.half_side * float(R0)
         super().__init__(mesh, material, R0=R0, strain=strain, pressure=pressure, walls=walls,
                          array=array)
-        self.faces = mesh.face_sets["surface"]
-        self.face_family = get_family(mesh.element).face
+        self.contact_lines = {label: contact_lines(mesh.nodes, self.surface, m)
+                              for f in self.families for label, m in self.lattice.families[f]}
 
     def make_walls(self, names) -> dict:
         """One LatticePlaneWall per neighbour plane of the chosen families, at L = L0."""
@@ -190,21 +190,15 @@ class LatticeCellModel(CubicCellModel):
         return ", ".join(f"E{k} = {np.log(v / self.L0):.4g}" for k, v in zip(AXES, L,
                                                                              strict=True))
 
-    def tributary_areas(self, x) -> np.ndarray:
-        """(n,) int N_a dA over the surface faces in the current configuration x."""
-        one = np.array([1.0, 0.0, 0.0])
-        return face_load(x, self.faces, self.face_family,
-                         lambda X, n: np.broadcast_to(one, X.shape))[0::3]
-
     def measure(self, u, f_int, active, engaged) -> dict:
         """cubiccell.lattice_measures of the state u; stresses and pressures also over
         sigma_y (*_sy)."""
         x = self.mesh.nodes + u.reshape(-1, 3)
-        walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x), self.family_of[k])
+        walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x), self.family_of[k],
+                     contact_radius(w, x, self.contact_lines[k], active[k]))
                  for k, w in self.walls.items() if k in engaged}
         L = next(iter(self.walls.values())).position
-        out = lattice_measures(self.R0, self.lattice, L, x, walls, self.tributary_areas(x),
-                               self.volume)
+        out = lattice_measures(self.R0, self.lattice, L, x, walls, self.volume)
         sy = getattr(self.material, "sigma_y", None) or 1.0
         for key in ("Sx", "Sy", "Sz", "Sr", "Sm", "S", "p1", "p2", "pz"):
             if key in out:

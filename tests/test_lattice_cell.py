@@ -130,7 +130,8 @@ def test_lattice_plane_moves_with_the_stretch_and_acts_in_the_mirror_planes():
 def test_cube_axis_lattice_planes_are_the_simple_cubic_cell(path, stop):
     """The simple cubic lattice (three planes, c = 2 L e_k) against CubicCellModel's plane
     walls on the level-0 octant: the same increments and factorisations, displacements equal
-    to 1e-12 R0 and Sigma to 1e-9 (the two compute the same numbers by different formulas)."""
+    to 1e-12 R0 and Sigma to 1e-9 (the two compute the same numbers by different formulas);
+    isostatic, where the six patches are alike, the contact radius, pressure and area too."""
     mesh = SphereOctant(1.0, 0, "H8")
     out = []
     for cls, kw in ((CubicCellModel, {}), (LatticeCellModel, {"array": "simple_cubic"})):
@@ -148,6 +149,11 @@ def test_cube_axis_lattice_planes_are_the_simple_cubic_cell(path, stop):
         for k in ("Sx", "Sy", "Sz"):
             assert b[k] == pytest.approx(a[k], rel=1e-9, abs=1e-12)
     assert r1[-1]["n1"] == 6.0
+    if isinstance(path, Isostatic):  # all six patches alike: the contact measures agree too
+        a, b = r0[-1], r1[-1]
+        assert b["a1_R0"] == pytest.approx(a["a_R0"], rel=1e-12)
+        assert b["p1"] == pytest.approx(a["pz"], rel=1e-9)
+        assert b["As"] == pytest.approx(a["As"], rel=1e-12)
 
 
 # --------------------------------------------------------- 3. Sigma against the stress
@@ -285,15 +291,14 @@ def pressed(array, mesh, delta, E=1.0, nu=0.3):
     geometric mean of the contact edge found between nodes (g^(2/3), unitcell.contact_extent)
     on the surface lines through the contact point (the mirror-plane meridians of a pole;
     the three patch edges x = y, y = z, x = z either side of the body diagonal)."""
-    from powdercompact.cubiccell import meridians
+    from powdercompact.cubiccell import contact_radius
     from powdercompact.materials import LinearElastic
     from powdercompact.solver.active_set import solve_with_contact
     from powdercompact.solver.newton import NewtonOptions
-    from powdercompact.unitcell import contact_extent
 
     model = LatticeCellModel(mesh, LinearElastic(E=E, nu=nu), array=array, strain="small",
                              families=("nearest",))
-    label, m = model.lattice.families["nearest"][-1]
+    label, m = model.lattice.families["nearest"][-1]  # z for the cube cell
     m = np.array(m)
     for w in model.walls.values():
         w.position = np.full(3, 2.0 * (1.0 - delta) / np.linalg.norm(m))
@@ -302,29 +307,11 @@ def pressed(array, mesh, delta, E=1.0, nu=0.3):
                              {k: np.zeros(0, dtype=np.int64) for k in model.walls},
                              newton_options=NewtonOptions(tol=1e-10, force_floor=1e-10))
     assert res.converged, res.message
-    X = mesh.nodes
-    x = X + res.u.reshape(-1, 3)
+    x = mesh.nodes + res.u.reshape(-1, 3)
     wall, held = model.walls[label], res.active[label]
-    if array == "simple_cubic":  # the pole on z: its two meridians
-        lines = meridians(X, model.surface, mesh.node_sets)
-        lines = [lines[("z", "x")], lines[("z", "y")]]
-    else:  # the body diagonal: the patch edges in the planes x_i = x_j, both sides
-        surf, n0 = model.surface, m / np.linalg.norm(m)
-        lines = []
-        for i, j in ((0, 1), (1, 2), (0, 2)):
-            k = 3 - i - j
-            on = np.abs(X[surf, i] - X[surf, j]) < 1e-9
-            for side in (1.0, -1.0):
-                nodes = surf[on & (side * (X[surf, k] - X[surf, i]) >= -1e-12)]
-                lines.append(nodes[np.argsort(np.arccos(np.clip(X[nodes] @ n0, -1, 1)))])
-    n = wall.centre() / np.linalg.norm(wall.centre())
-    radii = []
-    for nodes in lines:
-        xi = x[nodes] - np.outer(x[nodes] @ n, n)
-        radii.append(contact_extent(np.linalg.norm(xi, axis=1), wall.gap(x[nodes]),
-                                    np.isin(nodes, held)))
+    a = contact_radius(wall, x, model.contact_lines[label], held)
     F = float(wall.normal_forces(res.f_int, held, x).sum()) / model.lattice.share("nearest")
-    return F, float(np.exp(np.mean(np.log(radii))))
+    return F, a
 
 
 @pytest.mark.slow
