@@ -121,6 +121,23 @@ def test_lattice_plane_moves_with_the_stretch_and_acts_in_the_mirror_planes():
         w.position = (1.0, 1.0)
 
 
+def test_a_roller_keeps_its_axis_in_a_wall_frame():
+    """A node on the mirror plane z = 0 held by the FCC plane (1, 1, 0) gets the frame (n, e_z,
+    n x e_z): its roller u_z = 0 becomes the frame's component 1, not the global dof 2 read
+    as local (which would hold a tangential component and free u_z)."""
+    from powdercompact.solver.active_set import _base_in_frames
+    from powdercompact.solver.constraints import Constraints, normal_frame
+
+    base = Constraints(np.array([3 * 4 + 2, 3 * 5 + 0]), np.zeros(2))
+    frames = {4: normal_frame(-np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0))}
+    dofs, values = _base_in_frames(base, frames, 3)
+    assert dofs.tolist() == [3 * 4 + 1, 3 * 5 + 0] and values.tolist() == [0.0, 0.0]
+    assert np.abs(frames[4][1]).tolist() == [0.0, 0.0, 1.0]
+    frames = {4: normal_frame(np.array([1.0, 1.0, 1.0]) / math.sqrt(3.0))}  # no axis e_z
+    with pytest.raises(ValueError, match="not along an axis"):
+        _base_in_frames(base, frames, 3)
+
+
 # ----------------------------------------------------- 2. the simple cubic cell reproduced
 
 @pytest.mark.parametrize(("path", "stop"), [
