@@ -225,9 +225,10 @@ def lattice_measures(R0, lattice, L, x, walls, volume) -> dict:
         if not len(held):
             continue
         xs = x[held]
-        moment += (lam[:, None] * wall.normal(xs) * xs).sum(axis=0)
         c = wall.centre()
-        work += (lam[:, None] * (c / np.linalg.norm(c)) * (c - xs)).sum(axis=0)
+        n = c / np.linalg.norm(c)  # the plane's own normal, also on the mirror planes
+        moment -= (lam[:, None] * n * xs).sum(axis=0)  # R = -lambda n on the particle
+        work += (lam[:, None] * n * (c - xs)).sum(axis=0)
         share = lattice.share(f)
         F, A = float(lam.sum()) / share, math.pi * radius**2  # one whole contact
         rec = fam[f]

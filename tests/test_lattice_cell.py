@@ -115,6 +115,11 @@ def test_lattice_plane_moves_with_the_stretch_and_acts_in_the_mirror_planes():
     fd = np.stack([(w.gap(x[:1], L + h * e) - w.gap(x[:1], L - h * e))[0] / (2 * h)
                    for e in np.eye(3)])
     assert np.allclose(w.dgap_dposition(x[:1])[0], fd, rtol=0, atol=1e-9)
+    # the wall's force on a node of the mirror plane: f = lambda n + a roller reaction along z
+    n = c / np.linalg.norm(c)
+    f = np.zeros(6)
+    f[3:] = -0.7 * n + np.array([0.0, 0.0, -0.3])  # internal force = the push into the body
+    assert w.normal_forces(f, np.array([1]), x)[0] == pytest.approx(0.7, rel=1e-14)
     par = LatticePlaneWall("x", np.arange(1), L, (2.0, 0.0, 0.0))
     assert par.gap(np.array([[0.0, 0.5, 0.5]]))[0] == np.inf  # x = 0 never meets x = Lx
     with pytest.raises(ValueError, match="half-sides"):

@@ -254,14 +254,16 @@ class LatticePlaneWall(ContactWall):
         """The neighbour's centre c = m * L."""
         return self.multiple * (self.position if position is None else np.asarray(position))
 
-    def _plane(self, x, position=None):
+    def _plane(self, x, position=None, scale=False):
         """(n, d) per point: the plane's unit normal away from the centre and its distance,
-        reduced to the trace in a mirror plane for points on one."""
+        reduced to the trace in a mirror plane for points on one (``scale``: also the length
+        s of the normal's part in that plane, 1 elsewhere)."""
         x = np.asarray(x, dtype=np.float64).reshape(-1, 3)
         c = self.centre(position)
         norm = float(np.sqrt(c @ c))
         n = np.broadcast_to(c / norm, x.shape).copy()
         d = np.full(len(x), 0.5 * norm)
+        part = np.ones(len(x))
         if self.mirrors:
             on = (np.abs(x) <= 1e-12 * norm) & (n != 0.0)
             rows = on.any(axis=1)
@@ -272,7 +274,9 @@ class LatticePlaneWall(ContactWall):
                 safe = np.where(s > 0.0, s, 1.0)
                 n[rows] = np.where((s > 0.0)[:, None], m / safe[:, None], n[rows])
                 d[rows] = np.where(s > 0.0, d[rows] / safe, np.inf)
-        return np.where(np.abs(n) < AXIS_TOL, 0.0, n), d
+                part[rows] = safe
+        n = np.where(np.abs(n) < AXIS_TOL, 0.0, n)
+        return (n, d, part) if scale else (n, d)
 
     def gap(self, x, position=None):
         n, d = self._plane(x, position)
@@ -280,6 +284,14 @@ class LatticePlaneWall(ContactWall):
 
     def normal(self, x):
         return -self._plane(x)[0]
+
+    def normal_forces(self, f_int, nodes, x):
+        """The wall's force on each held node: n_eff . f_int, over s on a mirror plane (there
+        the node is held along the trace's normal n_eff = n_in-plane / s and the roller takes
+        the wall force's normal part, so n_eff . f_int is s times the wall's force)."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        n, _, part = self._plane(x[nodes], scale=True)
+        return _dot_rows(-n, f_int.reshape(-1, 3)[nodes]) / part
 
     def dgap_dposition(self, x):
         """(n, 3) dg/dL_k at fixed x (the stretch's three components), away from the mirror
