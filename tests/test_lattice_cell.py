@@ -240,6 +240,19 @@ def test_closed_die_bcc_holds_the_lateral_strains():
     assert m["Sz_work"] < 0.99 * m["Sz"]
 
 
+def test_proportional_straining_of_the_fcc_cell():
+    """psi = 1.4 pi on the level-0 FCC octant: Ex = Ey = Ez / tan(psi), Sx = Sy; every
+    nearest contact touching, the (1, 0, 1) and (0, 1, 1) ones alike."""
+    model = LatticeCellModel(SphereOctant(1.0, 0, "H8", focus="contacts"), j2(), array="fcc")
+    _, rows = run(model, Proportional(1.4 * math.pi), stop_rule(to_Ez=-0.01))
+    m = rows[-1]
+    assert m["Ez"] == pytest.approx(-0.01, abs=1e-12)
+    assert m["Ex"] == pytest.approx(-0.01 / math.tan(1.4 * math.pi), rel=1e-9)
+    assert m["Ey"] == m["Ex"]
+    assert m["Sx"] == pytest.approx(m["Sy"], rel=1e-9)
+    assert m["n1"] == 12.0 and 0 < m["Sx"] < m["Sz"]
+
+
 def scene(array, stage, mesh=None):
     return Scene.model_validate({
         "geometry": {"kind": "sphere3d", "array": array}, "mesh": {"level": 0, **(mesh or {})},
