@@ -253,6 +253,28 @@ def test_proportional_straining_of_the_fcc_cell():
     assert m["n1"] == 12.0 and 0 < m["Sx"] < m["Sz"]
 
 
+def test_a_lattice_checkpoint_restores_the_stretch(tmp_path):
+    """Every lattice wall's position is the vector L: a checkpoint stores it, a restore puts
+    it back, and the next increment from the restored driver repeats the original's."""
+    from powdercompact.driver import Driver
+    from powdercompact.observers.checkpoint import load_checkpoint, restore, save_checkpoint
+
+    def model():
+        return LatticeCellModel(SphereOctant(1.0, 0, "H8", focus="contacts"), j2(),
+                                array="bcc")
+
+    a, _ = run(model(), ClosedDie(), stop_rule(to_Ez=-0.01))
+    path = save_checkpoint(tmp_path / "ck.npz", a, {"geometry": {"array": "bcc"}})
+    b = Driver(model())
+    restore(b, load_checkpoint(path))
+    for label, L in a.cell.positions.items():
+        assert b.cell.positions[label].tolist() == L.tolist()
+        assert b.model.walls[label].position.tolist() == L.tolist()
+    for d in (a, b):
+        d.run(ClosedDie(), stop_rule(to_Ez=-0.015))
+    assert np.array_equal(a.cell.u, b.cell.u)
+
+
 def scene(array, stage, mesh=None):
     return Scene.model_validate({
         "geometry": {"kind": "sphere3d", "array": array}, "mesh": {"level": 0, **(mesh or {})},
