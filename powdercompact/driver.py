@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import logging
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -15,6 +16,7 @@ import scipy.sparse as sp
 
 from powdercompact.errors import SolverFailure
 from powdercompact.solver.active_set import solve_with_contact
+from powdercompact.solver.contact_events import locate_contact
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
@@ -123,6 +125,7 @@ class Driver:
         self.last = None
         self.on_step = None  # on_step(stage_state) after each increment inside a stage (restarts)
         self.landers = []  # one per strain-driven stage: its landing trials
+        self._located = None  # (t, dt, result): the trial that lands on a contact event
 
     # -- state ---------------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
@@ -307,12 +310,45 @@ class Driver:
         return steplog
 
     def trial(self, path, start, t, dt):
-        """Converge the increment t -> t + dt from the committed state, with its measures."""
+        """Converge the increment t -> t + dt from the committed state, with its measures; a
+        step in which a node entered a wall too deep is refused with the fraction at which it
+        touches, and the trial located there answers the stepper's retry (contact_events)."""
+        if self._located is not None:
+            lt, ldt, located = self._located
+            self._located = None
+            if lt == t and math.isclose(ldt, dt, rel_tol=1e-9, abs_tol=1e-15):
+                return located
+        res = self._trial(path, start, t, dt)
+        if res.converged or res.retry_factor is None or not res.penetration:
+            return res
+        f, located = locate_contact(lambda f: self._trial(path, start, t, f * dt),
+                                    self._gap, self._committed_gap, self.pen_tol, res)
+        res.retry_factor = f
+        if located is not None:
+            self._located = (t, f * dt, located)
+            res.message = f"{res.message}; landing on the touch at {f:.4g} of the step"
+        return res
+
+    def _trial(self, path, start, t, dt):
         res = self.solve_at(self.model.positions(path, start, t + dt), locate_events=True)
         self.locate_contact_event(res)
         if res.converged:
             res.measures = self.measure(res.u, res.f_int, self._all(res.active))
         return res
+
+    def _gap(self, res, key):
+        """The gap of node key = (wall label, node) at a converged trial state (its walls where
+        that trial put them)."""
+        label, node = key
+        X = self.model.mesh.nodes
+        x = X[node] + res.u.reshape(-1, X.shape[1])[node]
+        return float(self.model.walls[label].gap(x[None])[0])
+
+    def _committed_gap(self, key):
+        label, node = key
+        X = self.model.mesh.nodes
+        x = X[node] + self.cell.u.reshape(-1, X.shape[1])[node]
+        return float(self.model.walls[label].gap(x[None], self.cell.positions[label])[0])
 
     def _all(self, active):
         return {k: active.get(k, np.zeros(0, dtype=np.int64)) for k in self.model.walls}
