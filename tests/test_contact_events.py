@@ -78,11 +78,11 @@ def test_a_step_that_does_not_converge_at_the_estimated_touch_is_retried_at_half
 
 
 def test_when_no_trial_lands_the_longest_one_short_of_the_touch_is_committed():
-    """One trial allowed and the touch at f = 0.9 of a gap that closes late (g = 1e-3 (0.9 - f)^3
-    / 0.729 is 1e-3 at f = 0): the secant estimate falls short, and that converged trial is
-    what the stepper commits (no node in contact)."""
+    """One trial allowed and a gap that closes late, g = 1e-3 (1 - (f / 0.9)^3), touching at
+    f = 0.9: the secant estimate (0.729) falls short, and that converged trial is what the
+    stepper commits (no node in contact)."""
     node = ("top", 4)
-    trial = _Trial({node: lambda f: 1e-3 * (0.9 - f) ** 3 / 0.729})
+    trial = _Trial({node: lambda f: 1e-3 * (1 - (f / 0.9) ** 3)})
     refused = trial(1.0)
     f, res = locate_contact(trial, trial.gap, trial.gap0, TOL, refused, max_tries=1)
     assert res is not None and res.converged and node not in res.penetration
