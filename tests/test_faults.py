@@ -5,7 +5,7 @@ SIGTERM stop ``run`` with one message, run.json "interrupted", the converged row
 history.csv.part and exit 130 / 143; a SIGKILL at any increment followed by ``--resume`` gives
 the uninterrupted run's history.csv byte for byte; SIGTERM of ``paper`` leaves no process
 behind; of two runs started into one folder, one is refused (exit 2) and the other's files are
-intact. Every run is on the level-1 mesh (30 increments, about 10 s).
+intact. Every run is on the level-1 mesh (24 increments, about 10 s).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from powdercompact.cli import main
 from powdercompact.io.runinfo import read_run_json
 
 SCENE = cycle_scene("vtk_every = 4\n")
-INCREMENTS = 30  # of SCENE at level 1 (recorded on main: landing, secant unloading, held node)
+INCREMENTS = 24  # of SCENE at level 1 (recorded on main: contact events located on the gap)
 CLI = [sys.executable, "-m", "powdercompact.cli"]
 
 

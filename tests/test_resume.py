@@ -94,12 +94,13 @@ def killed(killed10, tmp_path):
     return Path(shutil.copytree(killed10, tmp_path / "killed"))
 
 
+# The cycle scene's stages at level 1: isostatic steps 1-11, unload 12-17, reload 18-24.
 @pytest.mark.parametrize("step", [pytest.param(4, marks=pytest.mark.slow),
-                                  pytest.param(13, marks=pytest.mark.slow),
-                                  pytest.param(17, marks=pytest.mark.slow), 25])
+                                  pytest.param(11, marks=pytest.mark.slow),
+                                  pytest.param(15, marks=pytest.mark.slow), 21])
 def test_resume_repeats_the_uninterrupted_history_bit_for_bit(straight, tmp_path, step):
-    """Killed inside stage 1 (4), right after the first stage (13), in the unload (17) and in
-    the reload (25): --resume ends with the straight run's history.csv, byte for byte."""
+    """Killed inside stage 1 (4), right after the first stage (11), in the unload (15) and in
+    the reload (21): --resume ends with the straight run's history.csv, byte for byte."""
     scene_file, reference, history = straight
     out = interrupted_copy(straight, tmp_path, step)
     ck = load_checkpoint(out / RESTART_NAME)

@@ -161,13 +161,14 @@ def test_wall_approach_is_one_minus_the_wall_position(tmp_path, kind, walls):
 @pytest.mark.parametrize(("kind", "named"), [("uniaxial", r"Ez = -?[0-9.e-]+"),
                                            ("isostatic", r"Ez = -?[0-9.e-]+, Er = -?[0-9.e-]+")])
 def test_cut_backs_are_told_in_strains_at_info_level(caplog, kind, named):
-    """With 3 Newton iterations allowed some steps fail and are cut back (2 and 3 times,
-    recorded at level 0 with this stepping): each cut-back is one INFO line in strains, saying
+    """With 2 Newton iterations allowed some steps fail and are cut back (9 and 10 times,
+    recorded at level 0 with this stepping; with 3 the uniaxial run no longer needs any since
+    contact events are located on the gap): each cut-back is one INFO line in strains, saying
     that the run continues; the stepping's internal control t never shows."""
     import logging
     import re
 
-    stepping = {"max_iterations": 3, "initial_increment": 0.01, "max_increment": 0.02}
+    stepping = {"max_iterations": 2, "initial_increment": 0.01, "max_increment": 0.02}
     scene = scene_of([{"kind": kind, "to_Ez": -0.02}], **LEVEL0, stepping=stepping)
     with caplog.at_level(logging.INFO, logger="powdercompact"):
         h = run_scene(scene)
@@ -177,7 +178,7 @@ def test_cut_backs_are_told_in_strains_at_info_level(caplog, kind, named):
     for record in cuts:
         text = record.getMessage()
         assert record.levelno == logging.INFO and "the run continues" in text
-        assert re.search(f"increment from {named} to {named}: no convergence in 3 iterations",
+        assert re.search(f"increment from {named} to {named}: no convergence in 2 iterations",
                          text), text
         assert not re.search(r"\bt ?=|\bdt\b", text), text
 

@@ -32,9 +32,12 @@ SCENES = Path(__file__).parents[1] / "examples" / "scenes"
 # when the density became the meshed particle's (level 2 fill 0.99623: the precompact to 0.8 is
 # 0.38 % denser than before, and its yield points moved by 0.2-1.0 %). BAND = 1 %:
 # twice the 0.5 % by which a change of the increment sequence may move a quantity at the
-# documented strains; yield stresses are read at a strain offset, so the same band.
+# documented strains; yield stresses are read at a strain offset, so the same band. The
+# plane-strain median (12 rows) re-recorded when contact events came to be located on the gap
+# (2026-12-16): fewer rows sit just short of a node's touch, and the median of the saw-tooth
+# moved from 1.141 to 1.166 (pz at -Ez = 0.3: 1.196 -> 1.195).
 BAND = 0.01
-RECORDED_PLANE = {"pz_at_0.3": 1.196, "median_0.25_0.35": 1.141}
+RECORDED_PLANE = {"pz_at_0.3": 1.196, "median_0.25_0.35": 1.166}
 # yield points (Sr, Sz)/sigma_y, signed (compression < 0), in the order of DIRECTIONS
 RECORDED_SR = [-0.4477, -0.6085, -0.6087, -0.6084, -0.6071, -0.6042, -0.3366, -0.1486, 0.0]
 RECORDED_SZ = [0.0, -0.4327, -0.4357, -0.4423, -0.4462, -0.4502, -0.4538, -0.4485, -0.442]
@@ -116,7 +119,7 @@ def test_plane_strain_cylinder_as_recorded(plane_strain):
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="1.196 at -Ez = 0.3 (+3.6 %), on a tooth of the saw-tooth; the median "
-                   "over -Ez 0.25-0.35 is 1.141 (-1.2 %): docs/validation.md; both pinned in "
+                   "over -Ez 0.25-0.35 is 1.166 (+1.0 %): docs/validation.md; both pinned in "
                    "test_plane_strain_cylinder_as_recorded")
 def test_plane_strain_cylinder_settles_near_2_over_sqrt3(plane_strain):
     """Paper 4.1.2: pz/sigma_y at -Ez = 0.3 within 3 % of 2/sqrt(3) (issue 5's bound). Not met
