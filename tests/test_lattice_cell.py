@@ -315,7 +315,7 @@ def test_focus_is_a_key_of_the_octant_only():
 def test_isostatic_lattice_run_at_level_1(array, density, n1):
     """Level-1 H8/P0 octant graded towards the contacts, isostatic to density 0.75 (BCC) and
     0.80 (FCC): reached without a cut-back, Sx = Sy = Sz to 1e-6 at every increment, the
-    mean stress rising overall. Measured: BCC 16 increments, Sm 0.169 sigma_y at 0.75; FCC 17,
+    mean stress rising overall. Measured: BCC 13 increments, Sm 0.169 sigma_y at 0.75; FCC 14,
     Sm 0.376 at 0.80 (docs/theory.md section 11)."""
     model = LatticeCellModel(SphereOctant(1.0, 1, "H8", focus="contacts"), j2(), array=array)
     driver, rows = run(model, Isostatic(), stop_rule(to_density=density))
@@ -333,7 +333,7 @@ def test_closed_die_bcc_meets_its_second_neighbours():
     """Level-1 BCC closed die to Ez = -0.15: the pole reaches the plane of the neighbour at
     a along z once Lz = L0 e^Ez falls to about R0, i.e. near Ez = ln(sqrt(3) / 2) = -0.1438
     (the rigid estimate; the pole itself moves): the two z neighbours touch (n2 = 2) first
-    between -Ez = 0.13 and 0.15 (measured at 0.1448), and not before."""
+    between -Ez = 0.13 and 0.15 (measured at 0.1435), and not before."""
     model = LatticeCellModel(SphereOctant(1.0, 1, "H8", focus="contacts"), j2(), array="bcc")
     _, rows = run(model, ClosedDie(), stop_rule(to_Ez=-0.15))
     first = next(m for m in rows if m["n2"] > 0)
