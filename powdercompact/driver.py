@@ -112,7 +112,8 @@ class Driver:
         self.observers = list(observers)
         self.progress = progress
         self.pen_tol = model.penetration_tol
-        self.solver = default_solver()  # one per run: it keeps its symbolic factorisation
+        # one per run: it keeps its symbolic factorisation; the section picks it (linear.py)
+        self.solver = default_solver(getattr(model, "section", None))
         self.cell = initial_cell(model)
         self.engaged = tuple(model.walls)  # walls taking part in the current stage
         self.predictor = None  # (f_int, K) of the last converged increment

@@ -128,3 +128,38 @@ def block_jacobian(Hc, ci, cj):
                     d2J[e, q, a, b] = j * (Fi[ci[a], cj[a]] * Fi[ci[b], cj[b]]
                                            - Fi[ci[b], cj[a]] * Fi[ci[a], cj[b]])
     return J, FinvT, d2J
+
+
+@njit(cache=True, nogil=True)
+def jacobian_3d(H):
+    """J = det F, F^-T (e, q, 3, 3) and d2J/dF2 (e, q, 9, 9) on [3i+j, 3k+l] for F = I + H in 3D
+    (kinematics.FiniteStrain.theta): d2J/dF_ij dF_kl = J (F^-T_ij F^-T_kl - F^-T_kj F^-T_il)."""
+    n_e, n_q = H.shape[:2]
+    J = np.empty((n_e, n_q))
+    FinvT = np.empty((n_e, n_q, 3, 3))
+    d2J = np.empty((n_e, n_q, 9, 9))
+    F = np.empty((3, 3))
+    for e in range(n_e):
+        for q in range(n_q):
+            for i in range(3):
+                for j in range(3):
+                    F[i, j] = H[e, q, i, j] + (1.0 if i == j else 0.0)
+            c00 = F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]
+            c01 = F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]
+            c02 = F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]
+            det = F[0, 0] * c00 + F[0, 1] * c01 + F[0, 2] * c02
+            G = FinvT[e, q]  # the cofactor matrix over det
+            G[0, 0], G[0, 1], G[0, 2] = c00 / det, c01 / det, c02 / det
+            G[1, 0] = (F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]) / det
+            G[1, 1] = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) / det
+            G[1, 2] = (F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]) / det
+            G[2, 0] = (F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]) / det
+            G[2, 1] = (F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]) / det
+            G[2, 2] = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) / det
+            J[e, q] = det
+            for a in range(9):
+                i, j = a // 3, a % 3
+                for b in range(9):
+                    k, m = b // 3, b % 3
+                    d2J[e, q, a, b] = det * (G[i, j] * G[k, m] - G[k, j] * G[i, m])
+    return J, FinvT, d2J

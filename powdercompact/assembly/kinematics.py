@@ -39,7 +39,9 @@ class FiniteStrain:
     In axisymmetry and plane strain F is a 2x2 block plus the hoop component: the material's
     ``update_section`` (when it has one) and the closed-form block inverse serve it
     (materials.section); ``reduced=False`` keeps the general 3x3 path (the reference).
-    ``fast``: J and its derivatives on the blocks by a compiled loop (assembly.compiled).
+    ``fast``: J and its derivatives on the blocks by a compiled loop (assembly.compiled); in 3D
+    (no blocks) J and the material update by the compiled 3x3 loops (assembly.compiled,
+    materials.j2_3d_compiled), the numpy forms staying the reference.
     """
 
     name = "finite"
@@ -49,8 +51,12 @@ class FiniteStrain:
         self.section = section
         self.reduced = reduced and section in SECTION_COMPONENTS
         self.fast = fast and self.reduced
+        self.fast3d = fast and section == "3d"
 
     def update(self, material, H, state):
+        if (self.fast3d and getattr(material, "compiled_section_update", False)
+                and hasattr(material, "update_3d_compiled")):
+            return material.update_3d_compiled(I3 + H, state)
         if self.fast and getattr(material, "compiled_section_update", False):
             return material.update_section_compiled(I3 + H, state, self.section)
         if self.reduced and hasattr(material, "update_section"):
@@ -62,6 +68,9 @@ class FiniteStrain:
 
         d2J/dF_ij dF_kl = J (F^-T_ij F^-T_kl - F^-T_kj F^-T_il): the derivative of dJ/dF = J F^-T.
         """
+        if self.fast3d and section == "3d":
+            J, FinvT, d2J = compiled.jacobian_3d(np.ascontiguousarray(H))
+            return J, J[..., None, None] * FinvT, d2J
         if self.fast:
             Hc = np.ascontiguousarray(reduce2(H, section))
             J, FinvT, d2J = compiled.block_jacobian(Hc, *components(section))

@@ -11,6 +11,7 @@ import numpy as np
 
 from powdercompact.materials.base import MATERIALS, Response
 from powdercompact.materials.elastic import log_strain, piola_response
+from powdercompact.materials.j2_3d_compiled import j2_3d_update
 from powdercompact.materials.j2_section_compiled import j2_section_update
 from powdercompact.materials.j2_small import (
     YIELD_TOL,
@@ -123,6 +124,19 @@ class J2(J2SmallStrain):
             float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL, n_c)
         new = {**state, "Cp_inv": Cp_inv.reshape(shape + (3, 3)), "alpha": alpha.reshape(shape)}
         return Response(P.reshape(shape + (3, 3)), K.reshape(shape + (n_c, n_c)), new, section)
+
+    def update_3d_compiled(self, F, state):
+        """update_finite by one compiled loop over the points (materials.j2_3d_compiled), the
+        tangent on the nine components of F (section "3d"); update_finite is its reference."""
+        shape = F.shape[:-2]
+        n = int(np.prod(shape))
+        P, K, Cp_inv, alpha = j2_3d_update(
+            np.ascontiguousarray(F).reshape(n, 3, 3),
+            np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
+            np.ascontiguousarray(state["alpha"], dtype=float).reshape(n),
+            float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL)
+        new = {**state, "Cp_inv": Cp_inv.reshape(shape + (3, 3)), "alpha": alpha.reshape(shape)}
+        return Response(P.reshape(shape + (3, 3)), K.reshape(shape + (9, 9)), new, "3d")
 
 
 def _plastic_update_section(trial, ret, Cp_inv):

@@ -18,6 +18,13 @@ try:
 except ImportError:  # pragma: no cover - qdldl is a declared dependency
     qdldl = None
 
+try:
+    from cvxopt import cholmod as _cholmod
+    from cvxopt import matrix as _cvx_matrix
+    from cvxopt import spmatrix as _cvx_spmatrix
+except ImportError:  # pragma: no cover - cvxopt is a declared dependency
+    _cholmod = None
+
 
 class LinearSolver:
     """Solve K x = b for a sparse K; subclasses implement ``solve`` and count every numeric
@@ -107,6 +114,67 @@ class SymmetricLDL(LinearSolver):
         return x
 
 
+class SupernodalCholesky(LinearSolver):
+    """CHOLMOD's supernodal L L^T (cvxopt's wheel: AMD ordering, blocked dense kernels on the
+    supernodes) with the symbolic factorisation reused while the pattern is unchanged; a
+    tangent that is not positive definite (CHOLMOD stops at a non-positive pivot) or a solve
+    above ``residual_tol`` goes to SymmetricLDL, and from there to SuperLU. For the 3D cell:
+    at the octant's level 2 (6744 unknowns) a factorisation costs 0.10-0.17 s against 2.2-2.5 s
+    for the LDL^T (docs/performance.md, "The 3D cell"). Both attempts count as factorisations."""
+
+    name = "cholesky"
+
+    def __init__(self, residual_tol: float = 1e-10):
+        self.residual_tol = residual_tol
+        self.ldl = SymmetricLDL(residual_tol)
+        self._symbolic = None
+        self._pattern = None
+        self.stats = {"symbolic": 0, "numeric": 0, "not_positive_definite": 0, "fallback": 0}
+
+    def solve(self, K, b):
+        K = K.tocsr()
+        if not K.has_canonical_format:
+            K = K.copy()
+            K.sum_duplicates()
+        x = self._cholesky_solve(K, b) if _cholmod is not None else None
+        if x is None:
+            self.stats["fallback"] += 1
+            done = self.ldl.factorisations
+            try:
+                return self.ldl.solve(K, b)
+            finally:
+                self.factorisations += self.ldl.factorisations - done
+        return x
+
+    def _cholesky_solve(self, K, b):
+        """x, or None when K is not positive definite or the solve is not accurate."""
+        self.factorisations += 1
+        if self._pattern is None or not self._pattern.matches(K):
+            self._pattern = _UpperPattern(K)
+            self._symbolic = None
+        A = self._pattern.cvxopt(K)
+        try:
+            if self._symbolic is None:
+                self._symbolic = _cholmod.symbolic(A, uplo="U")
+                self.stats["symbolic"] += 1
+            _cholmod.numeric(A, self._symbolic)
+            self.stats["numeric"] += 1
+            x = _cvx_matrix(np.asarray(b, dtype=float))
+            _cholmod.solve(self._symbolic, x)
+        except ArithmeticError:  # a pivot <= 0: not positive definite
+            self.stats["not_positive_definite"] += 1
+            return None
+        except (ValueError, RuntimeError):
+            self._symbolic = self._pattern = None
+            return None
+        x = np.array(x).ravel()
+        r = K @ x - b
+        if not (np.all(np.isfinite(x))
+                and np.linalg.norm(r) <= self.residual_tol * np.linalg.norm(b)):
+            return None
+        return x
+
+
 class _UpperPattern:
     """The upper triangle (row <= column) of a CSR pattern as a CSC matrix, by a permutation of
     the CSR data found once: what qdldl's own ``triu`` made on every factorisation (about 3 ms
@@ -133,11 +201,29 @@ class _UpperPattern:
         return sp.csc_matrix((K.data[self.take], self.upper_indices, self.upper_indptr),
                              shape=self.shape)
 
+    def cvxopt(self, K):
+        """The upper triangle as a cvxopt sparse matrix: made once per pattern, then only its
+        values replaced (its column-major order is this pattern's)."""
+        values = _cvx_matrix(np.ascontiguousarray(K.data[self.take]))
+        if not hasattr(self, "_cvx"):
+            cols = np.repeat(np.arange(self.shape[0]), np.diff(self.upper_indptr))
+            A = _cvx_spmatrix(values, _cvx_matrix(self.upper_indices.astype(np.int64)),
+                              _cvx_matrix(cols.astype(np.int64)), self.shape)
+            if A.V.size[0] != self.take.size:  # entries merged or dropped: no reuse
+                return A
+            self._cvx = A
+        else:
+            self._cvx.V = values
+        return self._cvx
 
-def default_solver() -> LinearSolver:
-    """One solver per run: LDL^T with SuperLU as fallback (a fresh one for each run, since it
-    keeps the last symbolic factorisation)."""
+
+def default_solver(section: str | None = None) -> LinearSolver:
+    """One solver per run (a fresh one for each run, since it keeps the last symbolic
+    factorisation): LDL^T with SuperLU as fallback, and for the 3D section (hexahedral
+    matrices) the supernodal Cholesky in front of them."""
+    if section == "3d" and _cholmod is not None:
+        return SupernodalCholesky()
     return SymmetricLDL()
 
 
-LINEAR_SOLVERS = {cls.name: cls for cls in (SuperLU, SpSolve, SymmetricLDL)}
+LINEAR_SOLVERS = {cls.name: cls for cls in (SuperLU, SpSolve, SymmetricLDL, SupernodalCholesky)}
