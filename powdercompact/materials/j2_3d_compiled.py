@@ -39,6 +39,43 @@ def _inv3(F, out):
 
 
 @njit(cache=True, nogil=True)
+def _eigh3(A, lam, v):
+    """Eigenvalues lam and eigenvectors v[:, a] of the symmetric 3x3 A by cyclic Jacobi
+    rotations (Golub & Van Loan 2013, section 8.5) until the off-diagonal part is below round-off
+    of the diagonal: LAPACK's call per point costs more than the whole update at this size.
+    The order of the pairs is not sorted; nothing downstream depends on it."""
+    a = A.copy()
+    v[:] = 0.0
+    for i in range(3):
+        v[i, i] = 1.0
+    for _ in range(50):
+        off = a[0, 1] * a[0, 1] + a[0, 2] * a[0, 2] + a[1, 2] * a[1, 2]
+        diag = a[0, 0] * a[0, 0] + a[1, 1] * a[1, 1] + a[2, 2] * a[2, 2]
+        if off <= 1e-36 * diag or off == 0.0:
+            break
+        for p, q in ((0, 1), (0, 2), (1, 2)):
+            apq = a[p, q]
+            if apq == 0.0:
+                continue
+            theta = (a[q, q] - a[p, p]) / (2.0 * apq)
+            t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+            c = 1.0 / math.sqrt(t * t + 1.0)
+            s = t * c
+            for k in range(3):  # a <- a J (columns p, q)
+                akp, akq = a[k, p], a[k, q]
+                a[k, p], a[k, q] = c * akp - s * akq, s * akp + c * akq
+            for k in range(3):  # a <- J^T a (rows p, q)
+                apk, aqk = a[p, k], a[q, k]
+                a[p, k], a[q, k] = c * apk - s * aqk, s * apk + c * aqk
+            a[p, q] = a[q, p] = 0.0
+            for k in range(3):
+                vkp, vkq = v[k, p], v[k, q]
+                v[k, p], v[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
+    for i in range(3):
+        lam[i] = a[i, i]
+
+
+@njit(cache=True, nogil=True)
 def _log_dd(la, lb):
     """(ln la - ln lb)/(la - lb) as tensors.log_divided_difference: 2/s atanh(r)/r."""
     s = la + lb
@@ -46,20 +83,6 @@ def _log_dd(la, lb):
     if r == 0.0:
         return 2.0 / s
     return 2.0 / s * (math.atanh(r) / r)
-
-
-@njit(cache=True, nogil=True)
-def _dev_projector(out):
-    """I_dev as a 9x9 matrix on [3i+j, 3k+l] (tensors.I4_DEV)."""
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                for m in range(3):
-                    v = 0.5 * ((1.0 if (i == k and j == m) else 0.0)
-                               + (1.0 if (i == m and j == k) else 0.0))
-                    if i == j and k == m:
-                        v -= 1.0 / 3.0
-                    out[3 * i + j, 3 * k + m] = v
 
 
 @njit(cache=True, nogil=True)
@@ -71,8 +94,6 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
     K = np.empty((n, 9, 9))
     Cn = Cp.copy()
     an = alpha.copy()
-    Idev = np.empty((9, 9))
-    _dev_projector(Idev)
     A = np.empty((3, 3))
     b = np.empty((3, 3))
     Fi = np.empty((3, 3))
@@ -80,11 +101,14 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
     st = np.empty((3, 3))
     S = np.empty((6, 9))
     Lg = np.empty((9, 9))
-    D = np.empty((9, 9))
+    trL = np.empty(9)
+    NL = np.empty(9)
     C = np.empty((9, 9))
     dtau = np.empty((9, 9))
     be = np.empty((3, 3))
     M = np.empty((3, 3))
+    lam = np.empty(3)
+    v = np.empty((3, 3))
     for p in range(n):
         Fp = F[p]
         # 1. elastic predictor: A = F Cp^-1, b = A F^T, eigenpairs, eps = 1/2 ln b, L = dln b/db
@@ -94,7 +118,7 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
         for i in range(3):
             for j in range(3):
                 b[i, j] = A[i, 0] * Fp[j, 0] + A[i, 1] * Fp[j, 1] + A[i, 2] * Fp[j, 2]
-        lam, v = np.linalg.eigh(b)  # v[:, a] is n_a
+        _eigh3(b, lam, v)  # v[:, a] is n_a
         for i in range(3):
             for j in range(3):
                 acc = 0.0
@@ -132,10 +156,6 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
             an[p] = alpha[p] + dg
             bN = 6.0 * G**2 * (dg / q_tr - 1.0 / (3.0 * G + H))
             norm = math.sqrt(2.0 / 3.0) * q_tr
-        for r in range(9):
-            nr = st[r // 3, r % 3] / norm
-            for m in range(9):
-                D[r, m] = bN * nr * (st[m // 3, m % 3] / norm) + 2.0 * G * beta * Idev[r, m]
         _inv3(Fp, Fi)
         # 3. plastic update: b_e = exp(2 eps_e) coaxial with b_trial, Cp^-1 = F^-1 b_e F^-T
         if plastic:
@@ -168,12 +188,19 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
             for j in range(3):
                 P[p, i, j] = beta * (st[i, 0] * Fi[j, 0] + st[i, 1] * Fi[j, 1]
                                      + st[i, 2] * Fi[j, 2])
+        # C = D : L with D = 2G beta I_dev + bN N (x) N (j2_small.radial_return): since L is
+        # minor-symmetric, I_dev : L = L - 1/3 I (x) (I : L), so no 9x9 product is needed
+        for m in range(9):
+            trL[m] = Lg[0, m] + Lg[4, m] + Lg[8, m]
+            acc = 0.0
+            for t in range(9):
+                acc += st[t // 3, t % 3] * Lg[t, m]
+            NL[m] = acc / norm
         for r in range(9):
+            nr = bN * st[r // 3, r % 3] / norm
+            dr = 1.0 / 3.0 if r % 4 == 0 else 0.0  # r = 0, 4, 8: the diagonal of I
             for m in range(9):
-                acc = 0.0
-                for t in range(9):
-                    acc += D[r, t] * Lg[t, m]
-                C[r, m] = acc
+                C[r, m] = 2.0 * G * beta * (Lg[r, m] - dr * trL[m]) + nr * NL[m]
         for r in range(9):  # dtau[ij, kL] = sum_n C[ij, kn] A[n, L]
             for k in range(3):
                 for L_ in range(3):
