@@ -14,6 +14,7 @@ import json
 
 import pytest
 
+from powdercompact.paper import beyond
 from powdercompact.paper import figures as F
 from powdercompact.paper import reproduce as paper
 from powdercompact.paper.report import full_reference as R
@@ -133,6 +134,10 @@ FE_SERIES = {
     "fig15a": PRECOMPACT_SERIES, "fig15b": PRECOMPACT_SERIES,
     "fig16a": {s for s in PRECOMPACT_SERIES if "isostatic" in s},
     "fig16b": {s for s in PRECOMPACT_SERIES if "closed_die" in s},
+    # the beyond section (paper/beyond.py): every cell the schema accepts, Helle on Sm
+    **{name: {beyond.cell_label(c) for c in beyond.cells()}
+       | ({"Helle eq. 9, density_0 = 0.64"} if "_Sm_" in name else set())
+       for name in beyond.FIGURES},
 }
 
 

@@ -37,6 +37,7 @@ from types import SimpleNamespace
 from powdercompact.comparators import MODELS
 from powdercompact.loadpaths import ClosedDie, Isostatic
 from powdercompact.mesh.quarter_disk import QuarterDisk
+from powdercompact.paper import beyond
 from powdercompact.paper import figures as F
 from powdercompact.paper.fig5 import fig5
 from powdercompact.paper.report import full_reference as R
@@ -78,6 +79,7 @@ QUICK_PROBE_STEPPING = {"initial_increment": PROBE_STRAIN / 50,
                         "max_increment": PROBE_STRAIN / 20}
 YIELD_METHOD, YIELD_OFFSET = "offset", 2e-3  # yield at 0.002 plastic strain (sec. 4.4)
 WITH_FIG5 = True
+WITH_BEYOND = True  # the axisymmetric cell beside the 3D cells (paper/beyond.py)
 
 
 @dataclass(frozen=True)
@@ -285,6 +287,16 @@ def _fig5(out: Path, p: Plan) -> list[F.FigureResult]:
             for n, png, c in zip(names, pngs, captions, strict=True)]
 
 
+def _beyond(out: Path, p: Plan, A, scheduler, fresh) -> list[F.FigureResult]:
+    try:
+        return beyond.section(out, A.runs, p.quick, p.level, _models().get("helle"),
+                              scheduler=scheduler, reuse=not fresh)
+    except Exception as exc:  # the paper's own figures stand without them
+        log.warning("beyond section failed: %s", exc)
+        return [F.FigureResult(n, out / "figures" / f"{n}.png", None, "beyond the paper",
+                               [f"beyond run: {exc}"]) for n in beyond.FIGURES]
+
+
 def _run_table(histories) -> list[dict]:
     return [{"name": n, "status": h.status or "?", "increments": len(h),
              "wall_time_s": float(h.info.get("wall_time_s", 0.0)),
@@ -338,6 +350,9 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
     if WITH_FIG5:
         log.info("paper: Fig. 5")
         figs += _fig5(out, p)
+    if WITH_BEYOND:
+        log.info("paper: beyond the axisymmetric cell")
+        figs += _beyond(out, p, A, scheduler, fresh)
     rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
     info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),

@@ -37,6 +37,11 @@ CSV_COLUMNS: dict[str, tuple[str, ...]] = {
     "fig15b": ("series", "Sm_sy_signed", "S_sy_signed"),
     "fig16a": ("series", "Sm_sy_signed", "S_sy_signed"),
     "fig16b": ("series", "Sm_sy_signed", "S_sy_signed"),
+    # the "beyond" section (paper/beyond.py): the axisymmetric cell beside the 3D cells
+    **{f"beyond_pz_{p}": ("series", "minus_Ez", "pz_sy")
+       for p in ("uniaxial", "closed_die", "isostatic")},
+    **{f"beyond_Sm_{p}": ("series", "density", "Sm_sy")
+       for p in ("uniaxial", "closed_die", "isostatic")},
 }
 
 

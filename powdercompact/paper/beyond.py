@@ -1,0 +1,153 @@
+"""The "beyond" section of ``powdercompact paper``: the axisymmetric cell beside the true 3D cells.
+
+For uniaxial (free lateral walls), closed-die and isostatic compaction, two figures each: pz
+against -Ez and Sm against density, one curve per cell: the paper's axisymmetric cell and every
+3D array the scene schema accepts (``[geometry] array`` of ``kind = "sphere3d"``: the simple
+cubic cell, and the body- and face-centred ones once the schema has them), beside Helle's eq. 9
+on the Sm figures. docs/beyond.md discusses the differences with the measured numbers.
+
+The Fischmeister-Arzt data the paper quotes (bronze powder, its Fig. 8b) are specific contact
+areas against density, given in the paper only as plotted points; they are not in this
+repository, so these figures do not draw them (their notes say so).
+
+The runs are their own (``runs/beyond_<cell>_<path>``): quick mode puts the octant at
+QUICK_LEVEL_3D, a full reproduction at FULL_LEVEL_3D; the axisymmetric cell takes the paper's
+level of the mode.
+"""
+
+from __future__ import annotations
+
+import logging
+import typing
+from pathlib import Path
+
+import numpy as np
+
+from powdercompact.paper.figures.colours import MODEL_COLOURS
+from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns
+from powdercompact.paper.figures.drawing import draw
+from powdercompact.scene.geometry import Geometry
+
+log = logging.getLogger("powdercompact.paper.beyond")
+
+QUICK_LEVEL_3D = 0  # the octant's level in quick mode (32 cells)
+FULL_LEVEL_3D = 1  # and in a full reproduction (256 cells; level 2 costs 8-10x)
+# The three paths; the 3D cells start sparser (pi/6 against 2/3), so the compaction paths stop
+# at a density both cells reach in a few minutes at FULL_LEVEL_3D.
+PATHS = {"uniaxial": {"kind": "uniaxial", "to_Ez": -0.3},
+         "closed_die": {"kind": "closed_die", "to_density": 0.8},
+         "isostatic": {"kind": "isostatic", "to_density": 0.85}}
+PATH_TITLES = {"uniaxial": "uniaxial (free lateral walls)", "closed_die": "closed die",
+               "isostatic": "isostatic"}
+CELL_STYLES = ("-", "--", "-.", ":")  # axisymmetric, then the arrays in schema order
+FISCHMEISTER_ARZT = "Fischmeister-Arzt data: not in this repository (docs/beyond.md)"
+FIGURES = tuple(f"beyond_{q}_{p}" for p in PATHS for q in ("pz", "Sm"))
+
+
+def schema_arrays() -> tuple[str, ...]:
+    """The arrays ``[geometry] array`` accepts (the scene schema's Literal), in its order."""
+    out = []
+    for arg in typing.get_args(Geometry.model_fields["array"].annotation):
+        out += [a for a in typing.get_args(arg) if isinstance(a, str)]
+    return tuple(out)
+
+
+def cells() -> dict[str, dict]:
+    """{cell name: geometry table}: the axisymmetric cell, then every 3D array."""
+    out = {"axisymmetric": {"kind": "sphere"}}
+    out.update({a: {"kind": "sphere3d", "array": a} for a in schema_arrays()})
+    return out
+
+
+def cell_label(cell: str) -> str:
+    return {"axisymmetric": "axisymmetric cell (paper)",
+            "simple_cubic": "3D simple cubic", "bcc": "3D BCC", "fcc": "3D FCC"}.get(
+        cell, f"3D {cell}")
+
+
+def run_name(cell: str, path: str) -> str:
+    return f"beyond_{cell}_{path}"
+
+
+def specs(runs_api, quick: bool, level_2d: int) -> list:
+    """RunSpecs of every (cell, path): H8/P0 octants at the mode's 3D level, the axisymmetric
+    cell at ``level_2d`` (Q4/P0, the paper's element)."""
+    material = {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0}
+    level_3d = QUICK_LEVEL_3D if quick else FULL_LEVEL_3D
+    out = []
+    for cell, geometry in cells().items():
+        mesh = ({"element": "Q4", "level": level_2d} if cell == "axisymmetric"
+                else {"element": "H8", "level": level_3d})
+        for path, stage in PATHS.items():
+            out.append(runs_api.RunSpec(run_name(cell, path), {
+                "geometry": dict(geometry), "mesh": mesh, "material": dict(material),
+                "load": {"stage": [dict(stage)]}}))
+    return out
+
+
+def _ok(h):
+    return h if h is not None and getattr(h, "status", "completed") == "completed" \
+        and columns(h) is not None else None
+
+
+def figure_pz(path: str, histories: dict, png) -> FigureResult:
+    """pz/sigma_y against -Ez on ``path``, one curve per cell."""
+    curves, missing = [], []
+    for k, cell in enumerate(cells()):
+        c = columns(_ok(histories.get(run_name(cell, path))))
+        if c is None or "pz_sy" not in c:
+            missing.append(f"{cell_label(cell)} run")
+            continue
+        curves.append(Curve(cell_label(cell), -c["Ez"], c["pz_sy"],
+                            {"ls": CELL_STYLES[k % len(CELL_STYLES)]}, path=path))
+    name = f"beyond_pz_{path}"
+    return draw(png, name, f"Beyond: mean contact pressure, {PATH_TITLES[path]}", "-Ez",
+                "pz / sigma_y (contact normal to z)", curves, missing,
+                f"Mean contact pressure on the wall normal to z against -Ez, "
+                f"{PATH_TITLES[path]}: the paper's axisymmetric cell and the 3D cells.")
+
+
+def figure_Sm(path: str, histories: dict, png, helle=None) -> FigureResult:
+    """Sm/sigma_y against density on ``path``, one curve per cell, with Helle's eq. 9."""
+    curves, missing = [], []
+    lo = 1.0
+    for k, cell in enumerate(cells()):
+        c = columns(_ok(histories.get(run_name(cell, path))))
+        if c is None or "Sm_sy" not in c:
+            missing.append(f"{cell_label(cell)} run")
+            continue
+        lo = min(lo, float(c["density"].min()))
+        curves.append(Curve(cell_label(cell), c["density"], c["Sm_sy"],
+                            {"ls": CELL_STYLES[k % len(CELL_STYLES)]}, path=path))
+    if helle is not None:
+        d = np.linspace(DENSITY_0, 0.9, 60)
+        curves.append(Curve(f"Helle eq. 9, density_0 = {DENSITY_0:g}", d,
+                            np.asarray(helle.predict("Py_sy(density)", d, density_0=DENSITY_0)),
+                            {"color": MODEL_COLOURS["helle"], "ls": "--", "lw": 0.8}))
+    else:
+        missing.append("Helle model (not installed)")
+    name = f"beyond_Sm_{path}"
+    return draw(png, name, f"Beyond: mean stress, {PATH_TITLES[path]}", "density",
+                "Sm / sigma_y (compression positive)", curves, missing,
+                f"Macroscopic mean stress against relative density, {PATH_TITLES[path]}: the "
+                f"paper's axisymmetric cell (initial density 2/3) and the 3D cells (simple "
+                f"cubic pi/6), with Helle's eq. 9 (isostatic, random dense packing).",
+                note=FISCHMEISTER_ARZT)
+
+
+def make_figures(directory, histories: dict, helle=None) -> list[FigureResult]:
+    """The six figures from the beyond runs' histories {run name: History}."""
+    d = Path(directory)
+    out = []
+    for path in PATHS:
+        out.append(figure_pz(path, histories, d / f"beyond_pz_{path}.png"))
+        out.append(figure_Sm(path, histories, d / f"beyond_Sm_{path}.png", helle))
+    return out
+
+
+def section(out, runs_api, quick: bool, level_2d: int, helle=None, scheduler=None,
+            reuse=True) -> list[FigureResult]:
+    """Run the beyond runs into ``out`` and draw their figures into ``out/figures``."""
+    histories = runs_api.run_many(specs(runs_api, quick, level_2d), out, scheduler=scheduler,
+                                  reuse=reuse, progress=True)
+    return make_figures(Path(out) / "figures", histories, helle)

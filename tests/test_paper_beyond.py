@@ -1,0 +1,61 @@
+"""The "beyond" section of ``powdercompact paper`` (paper/beyond.py): its runs cover every cell
+the scene schema accepts on the three paths, and its six figures hold every cell's series and
+Helle's eq. 9, drawn from synthetic histories (no runs: the quick reproduction in
+tests/test_paper_quick.py checks them from real ones)."""
+
+from __future__ import annotations
+
+import csv
+from types import SimpleNamespace
+
+import numpy as np
+
+from powdercompact.comparators import MODELS
+from powdercompact.paper import beyond
+from powdercompact.paper.figures import CSV_COLUMNS
+from powdercompact.scene import Scene
+
+
+def _history(density0, ez_end=-0.3, n=40):
+    ez = np.linspace(-1e-4, ez_end, n)
+    d = density0 / np.exp(ez)
+    return SimpleNamespace(status="completed", columns={
+        "Ez": ez, "density": d, "pz_sy": 1.0 + 2.0 * np.exp(ez / 0.1),
+        "Sm_sy": 3.0 * (d - density0)})
+
+
+def test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene():
+    arrays = beyond.schema_arrays()
+    assert "simple_cubic" in arrays
+    assert list(beyond.cells()) == ["axisymmetric", *arrays]
+    runs = SimpleNamespace(RunSpec=lambda name, scene: SimpleNamespace(name=name, scene=scene))
+    for quick, level_3d in ((True, beyond.QUICK_LEVEL_3D), (False, beyond.FULL_LEVEL_3D)):
+        specs = beyond.specs(runs, quick, level_2d=1)
+        assert len(specs) == 3 * len(beyond.cells())
+        for s in specs:
+            scene = Scene.model_validate(s.scene)  # each is a scene the runner accepts
+            if scene.geometry.kind == "sphere3d":
+                assert scene.mesh.level == level_3d and scene.mesh.element == "H8"
+
+
+def test_beyond_figures_hold_every_cell_and_helle(tmp_path):
+    histories = {beyond.run_name(c, p): _history(0.667 if c == "axisymmetric" else 0.524)
+                 for c in beyond.cells() for p in beyond.PATHS}
+    figs = beyond.make_figures(tmp_path, histories, MODELS.get("helle")())
+    assert [f.name for f in figs] == list(beyond.FIGURES)
+    labels = {beyond.cell_label(c) for c in beyond.cells()}
+    for f in figs:
+        assert f.complete, (f.name, f.missing)
+        assert f.png.stat().st_size > 5000
+        with open(f.csv, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+        assert tuple(rows[0]) == CSV_COLUMNS[f.name]
+        held = {r[0] for r in rows[1:]}
+        want = labels | ({"Helle eq. 9, density_0 = 0.64"} if "_Sm_" in f.name else set())
+        assert held == want, f.name
+
+
+def test_a_missing_run_is_named(tmp_path):
+    figs = beyond.make_figures(tmp_path, {}, None)
+    assert all(f.missing for f in figs)
+    assert "3D simple cubic run" in figs[0].missing
