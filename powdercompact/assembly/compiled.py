@@ -163,3 +163,34 @@ def jacobian_3d(H):
                     k, m = b // 3, b % 3
                     d2J[e, q, a, b] = det * (G[i, j] * G[k, m] - G[k, j] * G[i, m])
     return J, FinvT, d2J
+
+
+@njit(cache=True, nogil=True)
+def stiffness_3d(G, A, dV):
+    """k_(a i),(b k) = sum_q sum_jl G_eqaj A_eq(ij)(kl) G_eqbl dV_eq: the sum of ``stiffness``
+    for the 3D operator, whose B has one non-zero block per dof (H_ij = sum_a G_aj u_ai, G the
+    shape-function gradients), so the zeros are never visited: about a third of the
+    multiplications of the general loop for H8, a sixth for H27."""
+    n_e, n_q, n_a, _ = G.shape
+    out = np.zeros((n_e, 3 * n_a, 3 * n_a))
+    T = np.empty((n_a, 3, 3, 3))
+    for e in range(n_e):
+        for q in range(n_q):
+            w = dV[e, q]
+            for a in range(n_a):
+                for i in range(3):
+                    for k in range(3):
+                        for m in range(3):
+                            acc = 0.0
+                            for j in range(3):
+                                acc += G[e, q, a, j] * A[e, q, 3 * i + j, 3 * k + m]
+                            T[a, i, k, m] = acc * w
+            for a in range(n_a):
+                for i in range(3):
+                    r = 3 * a + i
+                    for b in range(n_a):
+                        g0, g1, g2 = G[e, q, b, 0], G[e, q, b, 1], G[e, q, b, 2]
+                        for k in range(3):
+                            out[e, r, 3 * b + k] += (T[a, i, k, 0] * g0 + T[a, i, k, 1] * g1
+                                                     + T[a, i, k, 2] * g2)
+    return out

@@ -40,15 +40,33 @@ class ElementResponse:
 
 class _CompiledStiffness:
     """k_elm = sum_q B_eqlc A_eqcd B_eqmd dV_eq by the compiled loop, on B laid out (e, q, c, l)
-    (made once per operator)."""
+    (made once per operator); for the 3D operator (nine components, three dofs a node) by
+    compiled.stiffness_3d on the shape-function gradients read out of B once."""
 
     def __init__(self):
-        self._B = self._BT = None
+        self._B = self._BT = self._G = None
 
     def __call__(self, B, A, dV):
         if self._B is not B:
-            self._BT, self._B = np.ascontiguousarray(B.transpose(0, 1, 3, 2)), B
+            self._B = B
+            n_l, n_c = B.shape[2:]
+            self._G = _gradients_3d(B) if n_c == 9 and n_l % 3 == 0 else None
+            if self._G is None:
+                self._BT, self._G = np.ascontiguousarray(B.transpose(0, 1, 3, 2)), None
+        if self._G is not None:
+            return compiled.stiffness_3d(self._G, np.ascontiguousarray(A), dV)
         return compiled.stiffness(B, self._BT, np.ascontiguousarray(A), dV)
+
+
+def _gradients_3d(B):
+    """G (e, q, a, j) = dN_a/dX_j if B is the 3D operator's layout, B[e, q, 3a + i, 3i + j] =
+    G[e, q, a, j] and zero elsewhere (checked once per operator), else None."""
+    n_e, n_q, n_l, _ = B.shape
+    G = np.ascontiguousarray(B[:, :, 0::3, 0:3])
+    expect = np.zeros((n_e, n_q, n_l // 3, 3, 3, 3))
+    for i in range(3):
+        expect[:, :, :, i, i, :] = G
+    return G if np.array_equal(expect.reshape(B.shape), B) else None
 
 
 class _MatmulStiffness:
