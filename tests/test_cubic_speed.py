@@ -1,0 +1,37 @@
+"""The 3D speed benchmark (issue: beyond the axisymmetric cell): the simple cubic cell's
+uniaxial path to Ez = -0.3 at a mesh whose pz is within 3 % of the converged value, in at most
+10 minutes of CPU on this machine (benchmarks/cubic_speed.py; the figures in
+docs/performance.md, "The 3D cell").
+
+The converged value is the axisymmetric cell's extrapolated pz_sy@Ez=-0.3 = 1.539
+(docs/accuracy.md, band 2.28 %): uniaxial compression with free lateral walls is the same
+problem in both cells. Never in the default run (markers slow and benchmark).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+pytestmark = [pytest.mark.slow, pytest.mark.benchmark]
+LEVEL = 2  # the coarsest octant within 3 % (docs/performance.md, "The 3D cell")
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("cubic_speed",
+                                                  ROOT / "benchmarks" / "cubic_speed.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_uniaxial_octant_within_3_percent_of_converged_pz_in_ten_minutes():
+    bench = _bench()
+    row = bench.run_level(LEVEL)
+    print(row)
+    assert row["completed"], row
+    assert abs(row["pz_sy"] / bench.REFERENCE_PZ - 1.0) <= bench.TOL, row
+    assert row["cpu_s"] <= bench.LIMIT_S, row
