@@ -42,14 +42,21 @@ def deviations(cubic, axi):
             "a": at(cubic, "a_R0", EZ) / at(axi, "a_R0", EZ) - 1.0}
 
 
-# Measured (this test, 2026-12-16): the deviations at -Ez = 0.05 ... 0.30 are
-# pz -7.4 +4.3 -6.5 -7.4 -1.6 +0.2 %, Sz -8.0 +10.1 -0.6 -0.2 +5.9 +6.0 %, a -0.2 +2.8 +2.8
-# +3.5 +3.4 +2.8 %: the node-by-node growth of the contact (a step in Sz of up to 60 % when a
-# node touches, docs/theory.md section 9) at 8 cells along the meridian, in both cells at
-# different strains. The axisymmetric cell itself moves by up to 30 % (pz), 25 % (Sz) and 8 %
-# (a) between levels 1 and 3. 2 % needs meshes past that saw-tooth in both cells (the octant
-# at level 3 or more: 16384 cells and more), beyond what this machine runs (level 2, 2048
-# cells, costs about 3 s of CPU per factorisation).
+# Measured (this test, 2026-12-16, after main's contact-event location): the deviations at
+# -Ez = 0.05 ... 0.30 are pz -7.4 +4.3 -6.5 -7.4 -1.6 +0.2 %, Sz -8.0 +10.1 -0.6 -0.2 +5.9
+# +6.0 %, a -0.2 +3.1 +2.8 +3.5 +3.4 +2.8 %: the node-by-node growth of the contact (a step in
+# Sz of up to 60 % when a node touches, docs/theory.md section 9) at 8 cells along the meridian,
+# in both cells at different strains. One level finer in both (the octant at level 2, 2048
+# cells, 6744 unknowns: 540 s CPU to Ez = -0.3 with the supernodal Cholesky and the compiled 3D
+# kernels, docs/performance.md "The 3D cell"; measured on 21f5177) the deviations are pz +3.9
+# +4.5 -4.0 +2.4 -7.9 -4.1 %, Sz +7.6 +5.7 -1.2 +4.4 -7.2 -1.6 %, a +1.4 +0.6 +1.4 +1.0 +0.4
+# +1.2 %: a is within 2 % there, pz and Sz are not. Against the axisymmetric cell with its own
+# saw-tooth reduced (level 2, [mesh] surface_refinement = 4) the octant at level 2 gives pz
+# -9.4 ... +6.2 %, Sz -6.2 ... +1.2 %, a -3.0 ... +1.9 %: the octant's own saw-tooth (its
+# surface cells at the pole are 8 along the meridian at level 2) is now the larger one. 2 %
+# needs the octant refined towards the pole contact (surface cells about 4x finer, as the
+# axisymmetric surface_refinement = 4) or level 3 (16384 cells, about 50 000 unknowns: about
+# 8x the level-2 cost per iteration, 1-2 hours of CPU here). The test stays at level 1 (80 s).
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="not met at affordable meshes: pz 7.4 %, Sz 10.1 %, "
                                        "a 3.5 % at level 1 (see the comment above)")
