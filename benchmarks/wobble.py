@@ -1,13 +1,15 @@
-"""Wobble of the contact measures against cost, for the default uniaxial scene with its surface
-refined (docs/theory.md section 9, "The wobble, measured").
+"""Wobble of the contact measures against cost, for an example scene with its surface refined
+(docs/theory.md section 9, "The wobble, measured").
 
     python benchmarks/wobble.py RUN_DIR [RUN_DIR ...]      # measure finished runs
     python benchmarks/wobble.py --run K OUT_DIR            # run the scene with surface x K first
+    python benchmarks/wobble.py --scene closed_die --run K OUT_DIR
 
-``--run`` writes examples/scenes/uniaxial.toml with ``[mesh] surface_refinement = K`` into
-OUT_DIR/scene.toml and runs it whole-process under /usr/bin/time (OUT_DIR/time.txt). For each run
-it prints the wobble of pz_sy, Sz_sy, a_R0 (%), the largest row-to-row jump of pz (%), the
-factorisations (run.json counters) and the user + system CPU seconds of time.txt if present.
+``--run`` writes examples/scenes/SCENE.toml (default: uniaxial) with
+``[mesh] surface_refinement = K`` into OUT_DIR/scene.toml and runs it whole-process under
+/usr/bin/time (OUT_DIR/time.txt). For each run it prints the wobble of pz_sy, Sz_sy, Sm_sy, a_R0
+(%), the largest row-to-row jump of pz (%), the factorisations (run.json counters) and the user +
+system CPU seconds of time.txt if present.
 """
 
 from __future__ import annotations
@@ -21,12 +23,15 @@ from pathlib import Path
 from powdercompact.io.history import read_history
 from powdercompact.studies.wobble import contact_wobble
 
-SCENE = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "uniaxial.toml"
+SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
 
 
-def write_scene(refinement: int, out: Path) -> Path:
-    """The default uniaxial scene with its surface refined ``refinement`` times."""
-    text = SCENE.read_text()
+def write_scene(refinement: int, out: Path, scene: str = "uniaxial") -> Path:
+    """The example scene ``scene`` with its surface refined ``refinement`` times."""
+    text = (SCENES / f"{scene}.toml").read_text()
+    if "level = 3\n" not in text or "surface_refinement" in text:
+        raise SystemExit(f"examples/scenes/{scene}.toml: expected '[mesh] level = 3' and no "
+                         "surface_refinement to set")
     text = text.replace("level = 3\n", f"level = 3\nsurface_refinement = {refinement}\n", 1)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "scene.toml"
@@ -34,9 +39,9 @@ def write_scene(refinement: int, out: Path) -> Path:
     return path
 
 
-def run(refinement: int, out: Path) -> None:
+def run(refinement: int, out: Path, scene: str = "uniaxial") -> None:
     """Run the scene under /usr/bin/time into out/run (time's report in out/time.txt)."""
-    scene = write_scene(refinement, out)
+    scene = write_scene(refinement, out, scene)
     cli = Path(sys.executable).parent / "powdercompact"
     cmd = ["/usr/bin/time", "-v", "-o", str(out / "time.txt"), str(cli), "run", str(scene),
            "--out", str(out / "run"), "--quiet", "--overwrite"]
@@ -65,15 +70,18 @@ def measure(run_dir: Path) -> dict:
 
 
 def main(argv: list[str]) -> None:
+    scene = "uniaxial"
+    if argv[:1] == ["--scene"]:
+        scene, argv = argv[1], argv[2:]
     if argv[:1] == ["--run"]:
-        run(int(argv[1]), Path(argv[2]))
+        run(int(argv[1]), Path(argv[2]), scene)
         argv = argv[2:]
-    print("run | pz_sy | Sz_sy | a_R0 | pz jump | factorisations | CPU s")
+    print("run | pz_sy | Sz_sy | Sm_sy | a_R0 | pz jump | factorisations | CPU s")
     for d in argv:
         w = measure(Path(d))
-        print(f"{d} | {100 * w['pz_sy']:.1f} % | {100 * w['Sz_sy']:.1f} % | "
-              f"{100 * w['a_R0']:.1f} % | {100 * w['pz_jump']:.0f} % | {w['factorisations']} | "
-              f"{w['cpu_s']:.0f}")
+        print(f"{d} | {100 * w['pz_sy']:.2f} % | {100 * w['Sz_sy']:.2f} % | "
+              f"{100 * w['Sm_sy']:.2f} % | {100 * w['a_R0']:.2f} % | {100 * w['pz_jump']:.0f} % | "
+              f"{w['factorisations']} | {w['cpu_s']:.0f}")
 
 
 if __name__ == "__main__":

@@ -43,8 +43,10 @@ def test_the_largest_jump_is_between_rows_inside_the_span():
 
 
 def test_contact_wobble_reads_history_columns_against_minus_ez():
-    cols = {"Ez": -X, "pz_sy": 3.0 - X, "Sz_sy": 0.1 + X**2, "a_R0": np.sqrt(X + 0.01)}
+    cols = {"Ez": -X, "pz_sy": 3.0 - X, "Sz_sy": 0.1 + X**2, "Sm_sy": 0.2 + X,
+            "a_R0": np.sqrt(X + 0.01)}
     w = contact_wobble(cols)
-    assert set(w) == {"pz_sy", "Sz_sy", "a_R0", "pz_jump"}
-    assert w["pz_sy"] < 1e-12 and w["Sz_sy"] < 1e-12 and w["a_R0"] < 1e-3
+    assert set(w) == {"pz_sy", "Sz_sy", "Sm_sy", "a_R0", "pz_jump"}
+    assert w["pz_sy"] < 1e-12 and w["Sz_sy"] < 1e-12 and w["Sm_sy"] < 1e-12
+    assert w["a_R0"] < 1e-3
     assert np.isclose(w["pz_jump"], 1e-3 / (3.0 - 0.479))  # the last pair: smallest pz

@@ -45,10 +45,13 @@ def largest_jump(x, y, span=SPAN) -> float:
     return float(np.max(np.abs(np.diff(y))[pairs] / np.abs(y[:-1][pairs])))
 
 
-def contact_wobble(columns) -> dict:
-    """The wobble of pz_sy, Sz_sy and a_R0 and the largest jump of pz_sy of a uniaxial
-    history (columns as read from history.csv), against -Ez."""
+MEASURES = ("pz_sy", "Sz_sy", "Sm_sy", "a_R0")  # the contact measures the targets name
+
+
+def contact_wobble(columns, measures=MEASURES) -> dict:
+    """The wobble of each of ``measures`` and the largest jump of pz_sy of a history (columns
+    as read from history.csv), against -Ez."""
     x = -np.asarray(columns["Ez"], float)
-    out = {k: wobble(x, columns[k]) for k in ("pz_sy", "Sz_sy", "a_R0")}
+    out = {k: wobble(x, columns[k]) for k in measures}
     out["pz_jump"] = largest_jump(x, columns["pz_sy"])
     return out
