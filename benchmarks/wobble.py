@@ -26,22 +26,23 @@ from powdercompact.studies.wobble import contact_wobble
 SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
 
 
-def write_scene(refinement: int, out: Path, scene: str = "uniaxial") -> Path:
-    """The example scene ``scene`` with its surface refined ``refinement`` times."""
+def write_scene(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3) -> Path:
+    """The example scene ``scene`` with its surface refined ``refinement`` times (and its mesh
+    at ``level``)."""
     text = (SCENES / f"{scene}.toml").read_text()
     if "level = 3\n" not in text or "surface_refinement" in text:
         raise SystemExit(f"examples/scenes/{scene}.toml: expected '[mesh] level = 3' and no "
                          "surface_refinement to set")
-    text = text.replace("level = 3\n", f"level = 3\nsurface_refinement = {refinement}\n", 1)
+    text = text.replace("level = 3\n", f"level = {level}\nsurface_refinement = {refinement}\n", 1)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "scene.toml"
     path.write_text(text)
     return path
 
 
-def run(refinement: int, out: Path, scene: str = "uniaxial") -> None:
+def run(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3) -> None:
     """Run the scene under /usr/bin/time into out/run (time's report in out/time.txt)."""
-    scene = write_scene(refinement, out, scene)
+    scene = write_scene(refinement, out, scene, level)
     cli = Path(sys.executable).parent / "powdercompact"
     cmd = ["/usr/bin/time", "-v", "-o", str(out / "time.txt"), str(cli), "run", str(scene),
            "--out", str(out / "run"), "--quiet", "--overwrite"]

@@ -1,0 +1,106 @@
+"""The contact-measure targets of issue 11 on the example scenes (slow): the wobble, and the
+accuracy of pz, Sz and a against their mesh-converged values.
+
+Wobble (powdercompact.studies.wobble; docs/theory.md section 9, "The wobble, measured"): the
+largest relative deviation of a history value from a local quadratic fit over -Ez +- 0.025.
+Targets (issue 11): uniaxial pz_sy <= 2 %, Sz_sy <= 1 %, a_R0 <= 1 %; isostatic and closed die
+Sz_sy and Sm_sy <= 1 %. Each target is checked on the example scene as it stands
+(examples/scenes/*.toml, level 3, Q4/P0, its VTK frames landed on) with ``[mesh]
+surface_refinement`` set to the cheapest refinement that met it in the measurements of
+docs/theory.md section 9 ("The wobble against surface refinement"; made with
+``nice python benchmarks/wobble.py --scene NAME --run K DIR``), the coarser refinement's
+measured value saying why it is not cheaper. A target met at no affordable refinement is
+asserted as it stands under a strict xfail with the value measured at the finest one run.
+
+Accuracy (powdercompact.studies.contact_accuracy; docs/theory.md section 9, "Accuracy against
+the mesh-converged values"): uniaxial pz, Sz and a at -Ez = 0.05, 0.1, 0.2, 0.3, 0.5 on levels
+1, 2, 3 at one surface refinement, extrapolated; the target (issue 11) is the level-3 value
+within 1 % of the mesh-converged one, asserted on its error band (the grid convergence index),
+under a strict xfail where the measured band was wider.
+"""
+
+import pytest
+from example_runs import example_history
+
+from powdercompact.studies.contact_accuracy import STRAINS, accuracy
+from powdercompact.studies.wobble import contact_wobble
+
+# (scene, measure, target, surface refinement run, value measured there, why this refinement)
+MET = [
+    ("uniaxial", "pz_sy", 0.02, 8, 0.0158, "x4: 3.7 %"),
+    ("uniaxial", "Sz_sy", 0.01, 8, 0.0068, "x4: 1.7 %"),
+]
+# (scene, measure, target, finest refinement run, value measured there, what was measured)
+MISSED = [
+    ("uniaxial", "a_R0", 0.01, 8, 0.0102,
+     "x1/x2/x4/x8: 5.0/2.3/1.6/1.02 %; the worst row is -Ez = 0.030, the first of the span, "
+     "where an exact a = c sqrt(-Ez) already measures 0.56 % (docs/theory.md section 9)"),
+]
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, measure, target, refinement, measured, why", MET,
+                         ids=[f"{m[0]}-{m[1]}-x{m[3]}" for m in MET])
+def test_wobble_target_met(name, measure, target, refinement, measured, why,
+                           tmp_path_factory):
+    w = contact_wobble(example_history(name, tmp_path_factory, refinement))[measure]
+    assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement} "
+                         f"(target {target:.0%}; measured {measured:.2%}; cheaper: {why})")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name, measure, target, refinement, measured, why",
+    [pytest.param(*m, marks=pytest.mark.xfail(
+        strict=True, raises=AssertionError,
+        reason=f"{m[0]} {m[1]} wobble target {m[2]:.0%} not met: {m[4]:.2%} at x{m[3]}"))
+     for m in MISSED],
+    ids=[f"{m[0]}-{m[1]}-x{m[3]}" for m in MISSED])
+def test_wobble_target_missed(name, measure, target, refinement, measured, why,
+                              tmp_path_factory):
+    w = contact_wobble(example_history(name, tmp_path_factory, refinement))[measure]
+    assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement} "
+                         f"(target {target:.0%}; measured {measured:.2%}; {why})")
+
+
+# The level-3 bands measured on levels 1-3 (same runs as the test makes), per surface
+# refinement, column and -Ez; those <= 1 % are asserted, the others under a strict xfail.
+BANDS = {
+    1: {"pz_sy": (37.6, 19.3, 7.86, 15.9, 0.78), "Sz_sy": (15.5, 20.6, 5.50, 13.7, 4.79),
+        "a_R0": (10.4, 6.70, 1.92, 1.28, 2.68)},
+    8: {"pz_sy": (0.96, 0.13, 2.78, 1.60, 3.91), "Sz_sy": (0.14, 3.35, 1.11, 1.28, 2.16),
+        "a_R0": (0.25, 0.76, 0.33, 0.25, 0.88)},
+}
+
+
+def _cases():
+    for k, columns in BANDS.items():
+        for column, bands in columns.items():
+            for strain, band in zip(STRAINS, bands, strict=True):
+                marks = () if band <= 1.0 else pytest.mark.xfail(
+                    strict=True, raises=AssertionError,
+                    reason=f"band {band:.2f} % measured at level 3, surface x{k}")
+                yield pytest.param(k, column, strain, band, marks=marks,
+                                   id=f"x{k}-{column}-{strain:g}")
+
+
+_ladders: dict = {}
+
+
+def _ladder(k, tmp_path_factory):
+    if k not in _ladders:
+        _ladders[k] = accuracy([example_history("uniaxial", tmp_path_factory, k, level)
+                                for level in (1, 2, 3)])
+    return _ladders[k]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("refinement, column, strain, measured", list(_cases()))
+def test_level_3_within_1_percent_of_the_mesh_converged_value(refinement, column, strain,
+                                                              measured, tmp_path_factory):
+    row = next(r for r in _ladder(refinement, tmp_path_factory)
+               if r["column"] == column and r["strain"] == strain)
+    assert row["band"] <= 0.01, (
+        f"{column} at -Ez = {strain:g}, surface x{refinement}: levels 1-3 "
+        f"{', '.join(f'{v:.4f}' for v in row['values'])} ({row['behaviour']}), extrapolated "
+        f"{row['extrapolated']:.4f}; level 3 is {row['distance']:.2%} from it, band "
+        f"{row['band']:.2%} (measured {measured:.2f} %)")
