@@ -27,15 +27,13 @@ from powdercompact.studies.wobble import contact_wobble
 
 # (scene, measure, target, surface refinement run, value measured there, why this refinement)
 MET = [
-    ("uniaxial", "pz_sy", 0.02, 8, 0.0158, "x4: 3.7 %"),
-    ("uniaxial", "Sz_sy", 0.01, 8, 0.0068, "x4: 1.7 %"),
+    ("uniaxial", "pz_sy", 0.02, 8, 0.0127, "x4 before events were located on the gap: 3.7 %"),
+    ("uniaxial", "Sz_sy", 0.01, 8, 0.0088, "x4 before events were located on the gap: 1.7 %"),
+    ("uniaxial", "a_R0", 0.01, 8, 0.0085, "x4 before events were located on the gap: 1.6 %"),
 ]
 # (scene, measure, target, finest refinement run, value measured there, what was measured)
-MISSED = [
-    ("uniaxial", "a_R0", 0.01, 8, 0.0102,
-     "x1/x2/x4/x8: 5.0/2.3/1.6/1.02 %; the worst row is -Ez = 0.030, the first of the span, "
-     "where an exact a = c sqrt(-Ez) already measures 0.56 % (docs/theory.md section 9)"),
-]
+MISSED: list = []
+
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name, measure, target, refinement, measured, why", MET,
@@ -65,10 +63,10 @@ def test_wobble_target_missed(name, measure, target, refinement, measured, why,
 # The level-3 bands measured on levels 1-3 (same runs as the test makes), per surface
 # refinement, column and -Ez; those <= 1 % are asserted, the others under a strict xfail.
 BANDS = {
-    1: {"pz_sy": (37.6, 19.3, 7.86, 15.9, 0.78), "Sz_sy": (15.5, 20.6, 5.50, 13.7, 4.79),
-        "a_R0": (10.4, 6.70, 1.92, 1.28, 2.68)},
-    8: {"pz_sy": (0.96, 0.13, 2.78, 1.60, 3.91), "Sz_sy": (0.14, 3.35, 1.11, 1.28, 2.16),
-        "a_R0": (0.25, 0.76, 0.33, 0.25, 0.88)},
+    1: {"pz_sy": (37.6, 19.4, 7.86, 16.0, 0.78), "Sz_sy": (15.5, 20.6, 5.50, 13.7, 4.78),
+        "a_R0": (10.4, 6.73, 1.92, 1.29, 2.68)},
+    8: {"pz_sy": (0.99, 0.07, 0.88, 1.59, 3.93), "Sz_sy": (0.16, 3.35, 0.48, 1.29, 2.16),
+        "a_R0": (0.24, 0.75, 0.34, 0.24, 0.89)},
 }
 
 
