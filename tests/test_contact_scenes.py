@@ -27,12 +27,18 @@ from powdercompact.studies.wobble import contact_wobble
 
 # (scene, measure, target, surface refinement run, value measured there, why this refinement)
 MET = [
-    ("uniaxial", "pz_sy", 0.02, 8, 0.0127, "x4 before events were located on the gap: 3.7 %"),
-    ("uniaxial", "Sz_sy", 0.01, 8, 0.0088, "x4 before events were located on the gap: 1.7 %"),
-    ("uniaxial", "a_R0", 0.01, 8, 0.0085, "x4 before events were located on the gap: 1.6 %"),
+    ("uniaxial", "pz_sy", 0.02, 8, 0.0127, "x4: 3.12 %"),
+    ("uniaxial", "Sz_sy", 0.01, 8, 0.0088, "x4: 1.38 %"),
+    ("uniaxial", "a_R0", 0.01, 8, 0.0085, "x4: 1.36 %"),
 ]
 # (scene, measure, target, finest refinement run, value measured there, what was measured)
-MISSED: list = []
+NOT_RUN = "x8 not run (about twice x4's factorisations and 3.5 times its CPU)"
+MISSED = [
+    ("isostatic", "Sz_sy", 0.01, 4, 0.0217, f"x1/x2/x4: 7.54/4.23/2.17 %; {NOT_RUN}"),
+    ("isostatic", "Sm_sy", 0.01, 4, 0.0207, f"x1/x2/x4: 5.07/4.90/2.07 %; {NOT_RUN}"),
+    ("closed_die", "Sz_sy", 0.01, 4, 0.0141, f"x1/x2/x4: 6.00/5.25/1.41 %; {NOT_RUN}"),
+    ("closed_die", "Sm_sy", 0.01, 4, 0.0178, f"x1/x2/x4: 6.71/5.33/1.78 %; {NOT_RUN}"),
+]
 
 
 @pytest.mark.slow
