@@ -18,7 +18,15 @@ from functools import lru_cache
 from pathlib import Path
 
 CALIBRATION_FILE = Path(__file__).parent / "data" / "accuracy_calibration.json"
-KNOBS = ("element", "pressure", "level", "grading", "max_increment", "tolerance")
+KNOBS = ("element", "pressure", "level", "grading", "max_increment", "tolerance",
+         "surface_refinement")
+# a knob a candidate does not list had this value (calibrations made before the knob existed)
+KNOB_DEFAULTS = {"surface_refinement": 1}
+
+
+def knob(candidate: dict, name: str):
+    """The value of knob ``name`` of a calibrated ``candidate`` (:data:`KNOB_DEFAULTS`)."""
+    return candidate[name] if name in candidate else KNOB_DEFAULTS[name]
 
 
 class CalibrationError(ValueError):
@@ -80,11 +88,12 @@ def choose(kind: str, target: float, fixed: dict | None = None, path=None) -> Ch
                                f"{', '.join(sorted(paths)) or 'none'}")
     entry = paths[kind]
     # a displacement-only element locks in plastic flow: shown by the study, never chosen
+    fixed = fixed or {}
     cands = [c for c in entry["candidates"] if c.get("status") == "completed"
-             and c["pressure"] != "none" and all(c[k] == v for k, v in (fixed or {}).items())]
+             and c["pressure"] != "none" and all(knob(c, k) == v for k, v in fixed.items())]
     if not cands:
         raise CalibrationError(f"no calibrated {kind} discretisation has "
-                               + ", ".join(f"{k} = {v}" for k, v in (fixed or {}).items()))
+                               + ", ".join(f"{k} = {v}" for k, v in fixed.items()))
     ok = [c for c in cands if estimated_error(c) <= target]
     if not ok:
         best = min(cands, key=estimated_error)
@@ -93,11 +102,14 @@ def choose(kind: str, target: float, fixed: dict | None = None, path=None) -> Ch
             f"{_describe(best)}, is estimated at {estimated_error(best):.3g} "
             f"(calibration: {entry.get('ladder', '?')})")
     c = min(ok, key=lambda c: (c["wall_time_s"], c.get("factorisations", 0)))
-    return Choice(kind, {k: c[k] for k in KNOBS}, estimated_error(c), float(c["error"]),
+    return Choice(kind, {k: knob(c, k) for k in KNOBS}, estimated_error(c), float(c["error"]),
                   float(c["error_uncertainty"]), float(c["wall_time_s"]),
                   entry.get("ladder", ""))
 
 
 def _describe(c: dict) -> str:
-    return (f"{c['element']}/{c['pressure']} level {c['level']}, grading {c['grading']:g}, "
-            f"max_increment {c['max_increment']:g}, tolerance {c['tolerance']:g}")
+    s = knob(c, "surface_refinement")
+    return (f"{c['element']}/{c['pressure']} level {c['level']}"
+            + (f", surface_refinement {s}" if s != 1 else "")
+            + f", grading {c['grading']:g}, max_increment {c['max_increment']:g}, "
+            f"tolerance {c['tolerance']:g}")

@@ -136,10 +136,13 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--pairs", metavar="EL/PR,...", default="Q4/P0,Q9/P1,Q4/none",
                       help="element pairs (default Q4/P0,Q9/P1,Q4/none)")
     conv.add_argument("--levels", dest="levels", action="append", default=[],
-                      metavar="EL/PR=L1,L2,...", help="mesh levels of a pair (repeatable; "
-                      "default Q4/P0=1,2,3,4 Q9/P1=0,1,2,3 Q4/none=1,2,3)")
+                      metavar="EL/PR[:sK]=L1,L2,...", help="mesh levels of a pair (repeatable; "
+                      "default Q4/P0=1,2,3,4 Q9/P1=0,1,2,3 Q4/none=1,2,3); EL/PR:sK=... a "
+                      "ladder of its own at [mesh] surface_refinement = K")
     conv.add_argument("--gradings", metavar="G1,G2,...", default="2,4,8",
                       help="surface gradings at the scene's own mesh ('' for none)")
+    conv.add_argument("--surfaces", metavar="K1,K2,...", default="1,2,4",
+                      help="surface refinements at the scene's own mesh ('' for none)")
     conv.add_argument("--caps", metavar="C1,C2,...", default="0.02,0.01,0.005",
                       help="step caps max_increment at the scene's own mesh ('' for none)")
     conv.add_argument("--tolerances", metavar="T1,T2,...", default="1e-6,1e-8",
@@ -378,7 +381,8 @@ def _numbers(text: str, option: str) -> tuple:
 
 def _ladder(args: argparse.Namespace):
     # lazy: the study stack loads only for the convergence command
-    from powdercompact.studies.convergence import LEVELS, Ladder
+    from powdercompact.mesh.surface_layer import REFINEMENTS
+    from powdercompact.studies.convergence import LEVELS, Ladder, split_series
 
     pairs = tuple(tuple(p.strip().split("/")) for p in args.pairs.split(",") if p.strip())
     if not pairs or any(len(p) != 2 or not all(p) for p in pairs):
@@ -386,20 +390,34 @@ def _ladder(args: argparse.Namespace):
                          f"(got {args.pairs!r})")
     levels = {k: v for k, v in LEVELS.items() if tuple(k.split("/")) in pairs}
     for key, values in _pairs(args.levels, "--levels").items():
-        if tuple(key.split("/")) not in pairs:
+        try:
+            pair, surface = split_series(key)
+        except ValueError as exc:
+            raise UsageError(f"--levels {exc}") from None
+        if tuple(pair.split("/")) not in pairs:
             raise UsageError(f"--levels {key}: not one of --pairs {args.pairs}")
+        if surface is not None and surface not in REFINEMENTS:
+            raise UsageError(f"--levels {key}: surface refinement {surface} is not one of "
+                             f"{', '.join(map(str, REFINEMENTS))}")
         values = values if isinstance(values, list) else [values]
         if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
             raise UsageError(f"--levels {key}: levels are integers (got {values})")
         levels[key] = tuple(values)
+    surfaces = _numbers(args.surfaces, "--surfaces")
+    bad = [s for s in surfaces if s not in REFINEMENTS]
+    if bad:
+        raise UsageError(f"--surfaces {args.surfaces}: each one of "
+                         f"{', '.join(map(str, REFINEMENTS))}")
     return Ladder(pairs, levels, _numbers(args.gradings, "--gradings"),
-                  _numbers(args.caps, "--caps"), _numbers(args.tolerances, "--tolerances"))
+                  _numbers(args.caps, "--caps"), _numbers(args.tolerances, "--tolerances"),
+                  tuple(int(s) for s in surfaces))
 
 
 def _description(args: argparse.Namespace) -> str:
     """The study as a command line (what a calibration says it was made from)."""
     parts = [f"powdercompact convergence {args.scene.as_posix()}", f"--pairs {args.pairs}",
              *(f"--levels {v}" for v in args.levels), f"--gradings '{args.gradings}'",
+             f"--surfaces '{args.surfaces}'",
              f"--caps '{args.caps}'", f"--tolerances '{args.tolerances}'",
              *(f"--at {v}" for v in args.at), *(f"--set {v}" for v in args.sets)]
     return " ".join(parts)

@@ -87,6 +87,28 @@ def test_a_target_nothing_meets_names_the_best_there_is(calibration):
     assert "Q4/P0 level 3" in msg and "0.016" in msg
 
 
+def test_a_chosen_surface_refinement_is_written_into_the_mesh_and_the_choice(tmp_path,
+                                                                           monkeypatch):
+    """A candidate refined at the surface (``surface_refinement`` 8) is chosen like any other;
+    the scene as run has ``[mesh] surface_refinement = 8`` and the choice says so; a candidate
+    that does not list the knob (calibrations made before it) is unrefined."""
+    data = {"paths": {"uniaxial": {"ladder": "test ladder", "candidates": [
+        cand("Q4", "P0", 3, 0.05, 0.01, 40.0),
+        cand("Q4", "P0", 2, 0.008, 0.004, 90.0, surface_refinement=8)]}}}
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(data))
+    monkeypatch.setattr(cal, "CALIBRATION_FILE", path)
+    sc = Scene.model_validate(scene(accuracy={"target": 0.02}))
+    assert (sc.mesh.level, sc.mesh.surface_refinement) == (2, 8)
+    assert sc.to_dict()["mesh"]["surface_refinement"] == 8
+    assert sc.accuracy.choice["chosen_surface_refinement"] == 8
+    loose = Scene.model_validate(scene(accuracy={"target": 0.1}))
+    assert (loose.mesh.level, loose.mesh.surface_refinement) == (3, 1)
+    assert loose.accuracy.choice["chosen_surface_refinement"] == 1
+    with pytest.raises(SceneError, match="Q4/P0 level 2, surface_refinement 8"):
+        Scene.model_validate(scene(accuracy={"target": 0.01}))
+
+
 def test_an_explicit_step_cap_restricts_the_choice(calibration):
     sc = Scene.model_validate(scene(accuracy={"target": 0.02},
                                     stepping={"max_increment": 0.01}))

@@ -111,9 +111,10 @@ def test_richardson_band_brackets_the_true_error_of_the_thick_sphere():
 
 # -- the command end to end ---------------------------------------------------------------------
 
-TINY = ["--pairs", "Q4/P0", "--levels", "Q4/P0=0,1", "--gradings", "", "--caps", "0.02",
-        "--tolerances", "", "--set", "mesh.level=0", "--set", "load.stage.1.to_Ez=-0.03",
-        "--set", "output.vtk_at_Ez=[]", "--at", "Ez=-0.02,-0.03", "--jobs", "1", "--quiet"]
+TINY = ["--pairs", "Q4/P0", "--levels", "Q4/P0=0,1", "--gradings", "", "--surfaces", "",
+        "--caps", "0.02", "--tolerances", "", "--set", "mesh.level=0",
+        "--set", "load.stage.1.to_Ez=-0.03", "--set", "output.vtk_at_Ez=[]",
+        "--at", "Ez=-0.02,-0.03", "--jobs", "1", "--quiet"]
 
 
 def test_convergence_command_writes_table_estimates_and_pareto_plot(tmp_path):
@@ -153,3 +154,102 @@ def test_convergence_command_refuses_bad_ladders_with_status_2(tmp_path, capsys)
                  "--set", "mesh.level=9"]) == 2
     assert "level" in capsys.readouterr().err
     assert not out.exists()
+
+
+# -- surface refinement as a knob of the ladder -----------------------------------------------
+
+def test_a_series_key_runs_a_mesh_ladder_at_its_own_surface_refinement():
+    """"Q4/P0:s8" runs every level of its list with [mesh] surface_refinement = 8 (names ending
+    _s8, the scene key set); ``surfaces`` varies the refinement at the scene's own mesh; the
+    unrefined runs keep the names they had before the knob."""
+    from powdercompact.studies.convergence import Ladder, plan
+
+    ladder = Ladder((("Q4", "P0"),), {"Q4/P0": (1,), "Q4/P0:s8": (1, 2)}, (), (), (), (1, 4))
+    _, runs = plan("examples/scenes/uniaxial.toml", ladder, {"output.vtk_at_Ez": []})
+    got = [(d.name, role, d.series, sc["mesh"].get("surface_refinement", 1))
+           for d, role, sc in runs]
+    assert got == [
+        ("Q4-P0_L1_g4_cap0.01_tol1e-08", "mesh", "Q4/P0", 1),
+        ("Q4-P0_L1_g4_cap0.01_tol1e-08_s8", "mesh", "Q4/P0:s8", 8),
+        ("Q4-P0_L2_g4_cap0.01_tol1e-08_s8", "mesh", "Q4/P0:s8", 8),
+        ("Q4-P0_L3_g4_cap0.01_tol1e-08", "surface_refinement", "Q4/P0", 1),
+        ("Q4-P0_L3_g4_cap0.01_tol1e-08_s4", "surface_refinement", "Q4/P0:s4", 4)]
+
+
+def test_each_series_gets_its_own_richardson_estimate_and_the_smaller_band_is_the_reference():
+    """Two series of the same pair (f = 1 + c h^0.8 on h = 1/2, 1/4, 1/8; c = 0.4 unrefined
+    and 0.05 refined): each is estimated on its own levels (limit 1 for both, exact for the
+    form), and the reference is the refined series, whose band, 1.25 |f1 - f2| / (2^0.8 - 1)
+    (Fs = 1.25: the order is within [0.5, 1]), is 8x smaller."""
+    from powdercompact.studies.convergence import _estimates, _reference
+
+    def row(level, s, c):
+        h = 0.5**level
+        return {"role": "mesh", "pair": "Q4/P0", "series": "Q4/P0" if s == 1 else f"Q4/P0:s{s}",
+                "level": level, "quantities": {"q": 1.0 + c * h**0.8}}
+
+    rows = [row(level, s, c) for s, c in ((1, 0.4), (8, 0.05)) for level in (1, 2, 3)]
+    est = _estimates(rows)
+    assert [e["series"] for e in est] == ["Q4/P0", "Q4/P0:s8"]
+    for e in est:
+        assert e["extrapolated"] == pytest.approx(1.0, rel=1e-12)
+    ref = _reference(est)["q"]
+    assert ref["series"] == "Q4/P0:s8"
+    f1, f2 = 1 + 0.05 * 0.125**0.8, 1 + 0.05 * 0.25**0.8
+    assert ref["order"] == pytest.approx(0.8, rel=1e-9)
+    assert ref["uncertainty"] == pytest.approx(1.25 * (f2 - f1) / (2**0.8 - 1), rel=1e-9)
+
+
+def test_convergence_command_refuses_a_bad_surface_refinement(tmp_path, capsys):
+    out = tmp_path / "bad"
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 "--pairs", "Q4/P0", "--levels", "Q4/P0:s3=1,2"]) == 2
+    assert "--levels Q4/P0:s3: surface refinement 3 is not one of 1, 2, 4, 8, 16" in \
+        capsys.readouterr().err
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 "--surfaces", "1,5"]) == 2
+    assert "--surfaces 1,5: each one of 1, 2, 4, 8, 16" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# -- the yield point of a re-loading probe -----------------------------------------------------
+
+def bilinear_probe(k=400.0, plateau=0.8, n=41, strain=0.006):
+    """A re-loading along -Ez: stress k e up to ``plateau`` (sigma_y units), then flat."""
+    e = np.linspace(0.0, strain, n)[1:]
+    return {"Er": np.zeros_like(e), "Ez": -0.3 - e, "Sr_sy": np.zeros_like(e),
+            "Sz_sy": np.minimum(k * e, plateau)}
+
+
+def test_the_yield_point_of_a_bilinear_probe_is_its_plateau():
+    """Elastic slope 400 sigma_y per unit strain, plateau 0.8: the plastic strain reaches the
+    paper's 0.002 (sec. 4.4) on the plateau, so the yield stress is 0.8 (to round-off)."""
+    from powdercompact.studies.convergence import yield_stress
+
+    start = {"Er": 0.0, "Ez": -0.3, "Sr_sy": 0.0, "Sz_sy": 0.0}
+    assert yield_stress(bilinear_probe(), start) == pytest.approx(0.8, rel=1e-12)
+    # a probe stopped before 0.002 of plastic strain has no yield point: nan, not a guess
+    assert math.isnan(yield_stress(bilinear_probe(strain=0.003), start))
+
+
+def test_the_study_reads_the_yield_point_of_a_scene_ending_with_a_reload():
+    """A History of compaction, unload, re-load (stage numbers 1, 2, 3): its quantities hold
+    ``yield_sy`` of the re-loading rows, started from the last unloaded row; a history of one
+    stage has none."""
+    from powdercompact.runner import History
+    from powdercompact.studies.convergence import probe_of, quantities
+
+    probe = bilinear_probe()
+    load = {"Er": np.zeros(3), "Ez": np.array([-0.1, -0.2, -0.3]),
+            "Sr_sy": np.zeros(3), "Sz_sy": np.array([0.5, 0.7, 0.9])}
+    unload = {"Er": np.zeros(1), "Ez": np.array([-0.3]), "Sr_sy": np.zeros(1),
+              "Sz_sy": np.zeros(1)}
+    columns = {c: np.concatenate([load[c], unload[c], probe[c]]) for c in probe}
+    stages = np.r_[np.full(3, 1), 2, np.full(len(probe["Ez"]), 3)]
+    kinds = [{"kind": "uniaxial"}, {"kind": "unload"}, {"kind": "uniaxial"}]
+    h = History(columns, stages, {"scene": {"load": {"stage": kinds}}})
+    got = quantities(h.columns, {"Ez": [-0.2]}, probe_of(h))
+    assert got["yield_sy"] == pytest.approx(0.8, rel=1e-12)
+    single = History(load, np.full(3, 1), {"scene": {"load": {"stage": kinds[:1]}}})
+    assert probe_of(single) is None
+    assert "yield_sy" not in quantities(single.columns, {"Ez": [-0.2]}, probe_of(single))

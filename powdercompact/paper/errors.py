@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from powdercompact.calibration import KNOBS, calibration
+from powdercompact.calibration import KNOBS, calibration, knob
 from powdercompact.paper.columns import columns
 
 PSI_PATH = {1.25: "isostatic", 1.5: "closed_die"}
@@ -44,7 +44,8 @@ def _knobs(scene: dict) -> dict | None:
         return None
     return {"element": m.get("element"), "pressure": m.get("pressure"), "level": m["level"],
             "grading": m.get("grading"), "max_increment": st.get("max_increment"),
-            "tolerance": st.get("tolerance")}
+            "tolerance": st.get("tolerance"),
+            "surface_refinement": m.get("surface_refinement", 1)}
 
 
 def estimate(scene: dict | None) -> dict | None:
@@ -58,9 +59,10 @@ def estimate(scene: dict | None) -> dict | None:
         return None
     cands = [c for c in entry["candidates"] if c.get("status") == "completed"
              and c.get("column_errors")]
-    exact = [c for c in cands if all(c[k] == knobs[k] for k in KNOBS)]
+    exact = [c for c in cands if all(knob(c, k) == knobs[k] for k in KNOBS)]
     mesh = [c for c in cands if c.get("role") == "mesh"
-            and all(c[k] == knobs[k] for k in ("element", "pressure", "level", "grading"))]
+            and all(knob(c, k) == knobs[k] for k in ("element", "pressure", "level", "grading",
+                                                     "surface_refinement"))]
     found = exact or mesh
     if not found:
         return None

@@ -1,10 +1,11 @@
 """The [accuracy] table: ask for a relative error instead of a mesh (docs/accuracy.md).
 
-The discretisation (element pair, mesh level, grading, step cap, Newton tolerance) is then the
-cheapest one the shipped calibration says meets ``target`` on the quantities of the scene's
-load path (:func:`powdercompact.calibration.choose`). Validation writes what it chose into
-``choice`` (and into [mesh] and [stepping]), so the scene as run, in run.json, states the choice
-and its estimated error; a scene read back with its ``choice`` must get the same choice again.
+The discretisation (element pair, mesh level, grading, surface refinement, step cap, Newton
+tolerance) is then the cheapest one the shipped calibration says meets ``target`` on the
+quantities of the scene's load path (:func:`powdercompact.calibration.choose`). Validation
+writes what it chose into ``choice`` (and into [mesh] and [stepping]), so the scene as run, in
+run.json, states the choice and its estimated error; a scene read back with its ``choice``
+must get the same choice again.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ def accuracy_problems(scene) -> list[str]:
                 "target (a scene written by an older calibration); remove the choice key"]
     k = choice.knobs
     scene.mesh = MeshSpec(element=k["element"], pressure=k["pressure"], level=k["level"],
-                          grading=float(k["grading"]))
+                          grading=float(k["grading"]),
+                          surface_refinement=int(k["surface_refinement"]))
     st.max_increment = float(k["max_increment"])
     st.tolerance = float(k["tolerance"])
     st.initial_increment = min(st.initial_increment, st.max_increment)

@@ -5,17 +5,23 @@ The ladder (:class:`Ladder`) has two parts, every run through
 :func:`~powdercompact.studies.runs.run_many` (reused when already finished in ``out``):
 
 - the mesh ladder: every element pair (Q4/P0, Q9/P1, the displacement-only Q4 that locks) at
-  every mesh level of its list, the scene's grading, step cap and tolerance;
+  every mesh level of its list, the scene's grading, step cap and tolerance; a list may be
+  given for a surface refinement of its own (``"Q4/P0:s8"``: every level with ``[mesh]
+  surface_refinement = 8``, so the surface spacing halves with the level as the interior's
+  does): each such series is a ladder of its own;
 - the knob ladders, one knob at a time from the scene's own discretisation: the surface grading,
-  the step cap ``max_increment`` and the Newton ``tolerance``.
+  the surface refinement, the step cap ``max_increment`` and the Newton ``tolerance``.
 
 The quantities users read (:func:`quantities`): pz, Sz, a at stated strains Ez; Sm, pz, Sz at
-stated densities; the minimum of pz and the -Ez where it falls (paper, sec. 4.3.1). Each pair's
+stated densities; the minimum of pz and the -Ez where it falls (paper, sec. 4.3.1); and, when
+the scene ends with a re-loading probe (a compaction stage after an ``unload``), the yield point
+of the probe (:func:`yield_stress`: paper, sec. 4.4). Each pair's
 three finest levels give a Richardson estimate per quantity (:mod:`.richardson`: observed order,
 extrapolated value, grid convergence index); the reference of a quantity is the estimate of
-smallest uncertainty over the pairs. Every run's error is its relative distance to the
-reference, the largest over the quantities (``error``), and its cost the run.json record: wall
-time, peak memory, increments, attempts, factorisations, evaluations.
+smallest uncertainty over the series (a pair at one surface refinement). Every run's error is
+its relative distance to the reference, the largest over the quantities (``error``), and its
+cost the run.json record: wall time, peak memory, increments, attempts, factorisations,
+evaluations.
 
 Files in ``out``: ``convergence.csv`` (one row per run), ``estimates.csv`` (one row per pair and
 quantity), ``convergence.md`` (both as Markdown), ``pareto.png`` (error against wall time,
@@ -55,12 +61,13 @@ LEVELS = {"Q4/P0": (1, 2, 3, 4), "Q9/P1": (0, 1, 2, 3), "Q4/none": (1, 2, 3)}
 CAPS = (0.02, 0.01, 0.005)
 TOLERANCES = (1e-6, 1e-8)
 GRADINGS = (2.0, 4.0, 8.0)
+SURFACES = (1, 2, 4)
 # formal order of the quantities read (pressures and forces: stresses converge as h^p, p the
 # displacement degree; docs/accuracy.md)
 FORMAL_ORDER = {"Q4": 1.0, "Q8": 2.0, "Q9": 2.0, "T3": 1.0, "T6": 2.0}
 # the package's default discretisation (docs/scene.md defaults)
 DEFAULT = {"element": "Q4", "pressure": "P0", "level": 3, "grading": 4.0,
-           "max_increment": 0.01, "tolerance": 1e-8}
+           "max_increment": 0.01, "tolerance": 1e-8, "surface_refinement": 1}
 FILES = {"runs": "convergence.csv", "estimates": "estimates.csv", "markdown": "convergence.md",
          "plot": "pareto.png", "json": "convergence.json"}
 
@@ -69,7 +76,8 @@ FILES = {"runs": "convergence.csv", "estimates": "estimates.csv", "markdown": "c
 
 @dataclass(frozen=True)
 class Discretisation:
-    """The knobs of one run: element pair, mesh level, grading, step cap, Newton tolerance."""
+    """The knobs of one run: element pair, mesh level, grading, step cap, Newton tolerance,
+    surface refinement (``[mesh] surface_refinement``, 1: none)."""
 
     element: str
     pressure: str
@@ -77,15 +85,23 @@ class Discretisation:
     grading: float
     max_increment: float
     tolerance: float
+    surface_refinement: int = 1
 
     @property
     def pair(self) -> str:
         return f"{self.element}/{self.pressure}"
 
     @property
+    def series(self) -> str:
+        """The pair and, when refined, the surface: "Q4/P0", "Q4/P0:s8" (one mesh ladder)."""
+        s = self.surface_refinement
+        return self.pair if s == 1 else f"{self.pair}:s{s}"
+
+    @property
     def name(self) -> str:
+        s = self.surface_refinement  # unrefined runs keep the names they had before the knob
         return (f"{self.element}-{self.pressure}_L{self.level}_g{self.grading:g}"
-                f"_cap{self.max_increment:g}_tol{self.tolerance:g}")
+                f"_cap{self.max_increment:g}_tol{self.tolerance:g}" + (f"_s{s}" if s != 1 else ""))
 
     def apply(self, scene: dict) -> dict:
         """``scene`` (a dict) with these knobs set."""
@@ -93,6 +109,7 @@ class Discretisation:
         data.pop("accuracy", None)
         for key, value in (("mesh.element", self.element), ("mesh.pressure", self.pressure),
                            ("mesh.level", self.level), ("mesh.grading", self.grading),
+                           ("mesh.surface_refinement", self.surface_refinement),
                            ("stepping.max_increment", self.max_increment),
                            ("stepping.tolerance", self.tolerance)):
             set_key(data, key, value)
@@ -104,18 +121,20 @@ class Discretisation:
     def of(cls, scene: Scene) -> Discretisation:
         m, s = scene.mesh, scene.stepping
         return cls(m.element, m.pressure, int(m.level), float(m.grading),
-                   float(s.max_increment), float(s.tolerance))
+                   float(s.max_increment), float(s.tolerance), int(m.surface_refinement))
 
 
 @dataclass
 class Ladder:
-    """What the study varies (module docstring); ``levels`` per pair "Q4/P0"."""
+    """What the study varies (module docstring); ``levels`` per series: "Q4/P0" (the scene's
+    surface refinement) or "Q4/P0:s8" (surface refinement 8)."""
 
     pairs: tuple = PAIRS
     levels: dict = field(default_factory=lambda: dict(LEVELS))
     gradings: tuple = GRADINGS
     caps: tuple = CAPS
     tolerances: tuple = TOLERANCES
+    surfaces: tuple = SURFACES
 
     def runs(self, base: Discretisation) -> list[tuple[Discretisation, str]]:
         """(discretisation, role) of every run, role "mesh" or the knob varied; each once."""
@@ -126,16 +145,34 @@ class Ladder:
                 seen.add(d)
                 out.append((d, role))
 
-        for element, pressure in self.pairs:
-            for level in self.levels.get(f"{element}/{pressure}", ()):
-                add(replace(base, element=element, pressure=pressure, level=int(level)), "mesh")
+        for key, levels in self.levels.items():
+            pair, surface = split_series(key)
+            if tuple(pair.split("/")) not in self.pairs:
+                continue
+            element, pressure = pair.split("/")
+            s = base.surface_refinement if surface is None else surface
+            for level in levels:
+                add(replace(base, element=element, pressure=pressure, level=int(level),
+                            surface_refinement=s), "mesh")
         for g in self.gradings:
             add(replace(base, grading=float(g)), "grading")
+        for s in self.surfaces:
+            add(replace(base, surface_refinement=int(s)), "surface_refinement")
         for c in self.caps:
             add(replace(base, max_increment=float(c)), "max_increment")
         for t in self.tolerances:
             add(replace(base, tolerance=float(t)), "tolerance")
         return out
+
+
+def split_series(key: str) -> tuple[str, int | None]:
+    """"Q4/P0" -> ("Q4/P0", None); "Q4/P0:s8" -> ("Q4/P0", 8). ValueError when malformed."""
+    pair, sep, surface = key.partition(":")
+    if not sep:
+        return pair, None
+    if not (surface.startswith("s") and surface[1:].isdigit()):
+        raise ValueError(f"{key!r}: a series is PAIR or PAIR:sK, K the surface refinement")
+    return pair, int(surface[1:])
 
 
 # -- the quantities ----------------------------------------------------------------------------
@@ -158,9 +195,44 @@ def default_points(scene: Scene) -> dict:
 READ_AT = {"Ez": ("pz_sy", "Sz_sy", "a_R0"), "density": ("Sm_sy", "pz_sy", "Sz_sy")}
 
 
-def quantities(columns: dict, points: dict) -> dict[str, float]:
+YIELD_OFFSET = 0.002  # plastic strain at yield where no plateau is clear (paper, sec. 4.4)
+
+
+def yield_stress(probe: dict, start: dict) -> float:
+    """The size of the macroscopic stress sqrt(Sr^2 + Sz^2) / sigma_y at the yield point of a
+    re-loading ``probe`` (its columns) from the unloaded ``start`` (a row: Er, Ez, Sr_sy,
+    Sz_sy): where the plastic strain off the elastic re-loading line reaches 0.002 (paper,
+    sec. 4.4; :func:`~powdercompact.studies.yield_point.yield_point`, "offset"); nan when the
+    probe does not reach it."""
+    from powdercompact.studies.yield_point import YieldNotFound, yield_point
+
+    try:
+        return float(yield_point(probe, "offset", YIELD_OFFSET, start=start).stress)
+    except YieldNotFound:
+        return math.nan
+
+
+def probe_of(h) -> tuple[dict, dict] | None:
+    """(columns of the re-loading stage, last row before it) of a History whose scene ends
+    with a compaction stage right after an ``unload`` stage; None for any other history."""
+    kinds = [s["kind"] for s in (h.info.get("scene") or {}).get("load", {}).get("stage", [])]
+    n = len(kinds)
+    if n < 3 or kinds[-2] != "unload" or kinds[-1] == "unload" or not len(h):
+        return None
+    before = np.nonzero(h.stages < n)[0]
+    if not len(before):
+        return None
+    i = before[-1]
+    start = {k: float(h.columns[k][i]) for k in ("Er", "Ez", "Sr_sy", "Sz_sy")
+             if k in h.columns}
+    return h.stage(n), start
+
+
+def quantities(columns: dict, points: dict, probe: tuple[dict, dict] | None = None
+               ) -> dict[str, float]:
     """The quantities of one history: ``COLUMN@Q=V`` at the stated points, ``pz_min`` and
-    ``Ez_at_pz_min`` (-Ez there) where the run has pz and its minimum turned (nan if not)."""
+    ``Ez_at_pz_min`` (-Ez there) where the run has pz and its minimum turned (nan if not), and
+    ``yield_sy`` (:func:`yield_stress`) of a re-loading ``probe`` (:func:`probe_of`)."""
     out = {}
     for q, targets in points.items():
         for t in targets:
@@ -173,6 +245,8 @@ def quantities(columns: dict, points: dict) -> dict[str, float]:
         ok = m is not None and m[2]
         out["pz_min"] = m[0] if ok else math.nan
         out["Ez_at_pz_min"] = m[1] if ok else math.nan
+    if probe is not None:
+        out["yield_sy"] = yield_stress(*probe)
     return out
 
 
@@ -255,22 +329,26 @@ def _row(d: Discretisation, role: str, h, points: dict) -> dict:
     info = _run_json(h) or h.info
     counters = info.get("counters", {})
     sc = info.get("scene")
-    return {"run": d.name, "role": role, **asdict(d), "pair": d.pair, "status": h.status,
+    return {"run": d.name, "role": role, **asdict(d), "pair": d.pair, "series": d.series,
+            "status": h.status,
             "cells": _cells(sc) if sc else -1,
             "increments": len(h), "attempts": int(counters.get("attempts", -1)),
             "factorisations": int(counters.get("factorisations", -1)),
             "evaluations": int(counters.get("evaluations", -1)),
             "wall_time_s": float(info.get("wall_time_s", h.info.get("wall_time_s", math.nan))),
             "peak_memory_mib": float(info.get("peak_memory_mib") or math.nan),
-            "quantities": quantities(h.columns, points) if h.status == "completed" else {}}
+            "quantities": (quantities(h.columns, points, probe_of(h))
+                           if h.status == "completed" else {})}
 
 
 def _estimates(rows: list[dict]) -> list[dict]:
-    """Richardson per pair and quantity over the pair's mesh ladder (consecutive levels)."""
+    """Richardson per series (a pair at one surface refinement) and quantity over its mesh
+    ladder (consecutive levels)."""
     out = []
-    for pair in dict.fromkeys(r["pair"] for r in rows if r["role"] == "mesh"):
-        ladder = sorted((r for r in rows if r["role"] == "mesh" and r["pair"] == pair),
+    for series in dict.fromkeys(r["series"] for r in rows if r["role"] == "mesh"):
+        ladder = sorted((r for r in rows if r["role"] == "mesh" and r["series"] == series),
                         key=lambda r: r["level"])
+        pair = ladder[0]["pair"]
         levels = [r["level"] for r in ladder]
         names = sorted(set().union(*(r["quantities"] for r in ladder)))
         steps = {int(d) for d in np.diff(levels[-3:])}
@@ -281,7 +359,8 @@ def _estimates(rows: list[dict]) -> list[dict]:
             e = (richardson(values, ratio, formal) if math.isfinite(ratio)
                  else Estimate(tuple(values), ratio, math.nan, values[-1], math.nan,
                                "insufficient"))
-            out.append({"pair": pair, "quantity": q, "levels": levels, **e.as_dict()})
+            out.append({"pair": pair, "series": series, "quantity": q, "levels": levels,
+                        **e.as_dict()})
     return out
 
 
@@ -343,7 +422,8 @@ def _mark_front(rows: list[dict], base: Discretisation) -> None:
 
 # -- the files ---------------------------------------------------------------------------------
 
-RUN_COLUMNS = ("run", "role", "pair", "level", "grading", "max_increment", "tolerance", "status",
+RUN_COLUMNS = ("run", "role", "pair", "level", "surface_refinement", "grading", "max_increment",
+               "tolerance", "status",
                "cells", "increments", "attempts", "factorisations", "evaluations",
                "wall_time_s", "peak_memory_mib", "error", "error_uncertainty", "pareto",
                "default")
@@ -360,7 +440,7 @@ def runs_table(rows: list[dict]) -> dict[str, list]:
 
 
 def estimates_table(estimates: list[dict], reference: dict) -> dict[str, list]:
-    cols = ("quantity", "pair", "levels", "values", "order", "behaviour", "extrapolated",
+    cols = ("quantity", "series", "levels", "values", "order", "behaviour", "extrapolated",
             "uncertainty", "relative_uncertainty")
     table = {c: [e[c] if c not in ("levels", "values") else
                  " ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in e[c])
@@ -385,8 +465,9 @@ def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[
     files.append(pareto_plot(rows, out / FILES["plot"], title=f"{base.scene.name}: error "
                              "against wall time"))
     record = {"scene": base.to_dict(), "points": points, "ladder": asdict(ladder),
-              "reference": {q: {k: e[k] for k in ("pair", "extrapolated", "uncertainty",
-                                                  "relative_uncertainty", "order", "behaviour")}
+              "reference": {q: {k: e[k] for k in ("pair", "series", "extrapolated",
+                                                  "uncertainty", "relative_uncertainty", "order",
+                                                  "behaviour")}
                             for q, e in reference.items()},
               "runs": [{k: v for k, v in r.items()} for r in rows]}
     with atomic_open(out / FILES["json"], "w", encoding="utf-8") as fh:
@@ -415,7 +496,8 @@ def _json_default(v):
     return str(v)
 
 
-KNOB_LABEL = {"grading": "g", "max_increment": "cap", "tolerance": "tol"}
+KNOB_LABEL = {"grading": "g", "max_increment": "cap", "tolerance": "tol",
+              "surface_refinement": "s"}
 
 
 def _short(r: dict) -> str:
@@ -429,8 +511,8 @@ MARKERS = {"Q4/P0": "o", "Q9/P1": "s", "Q4/none": "^", "Q8/P1": "D", "T6/P0": "v
 
 
 def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
-    """Error against wall time, log-log: one marker per pair (filled: mesh ladder, open: a knob
-    varied), the Pareto front joined, the default discretisation ringed."""
+    """Error against wall time, log-log: one marker per pair and one colour per series (filled:
+    mesh ladder, open: a knob varied), the Pareto front joined, the default ringed."""
     # lazy: matplotlib loads only when a plot is drawn
     import matplotlib
 
@@ -442,14 +524,15 @@ def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
     ax = fig.add_subplot()
     ok = [r for r in rows if r["status"] == "completed" and math.isfinite(r["error"])
           and r["error"] > 0 and math.isfinite(r["wall_time_s"])]
-    for i, pair in enumerate(dict.fromkeys(r["pair"] for r in ok)):
+    for i, series in enumerate(dict.fromkeys(r["series"] for r in ok)):
+        pair = series.split(":")[0]
         for knob, face in ((True, "full"), (False, "none")):
-            pts = [r for r in ok if r["pair"] == pair and (r["role"] == "mesh") == knob]
+            pts = [r for r in ok if r["series"] == series and (r["role"] == "mesh") == knob]
             if pts:
                 ax.plot([r["wall_time_s"] for r in pts], [r["error"] for r in pts],
                         MARKERS.get(pair, "x"), color=f"C{i}", fillstyle=face, ms=7, ls="none",
-                        label=f"{pair}, {'mesh level' if knob else 'one knob varied'}")
-        for r in (r for r in ok if r["pair"] == pair):
+                        label=f"{series}, {'mesh level' if knob else 'one knob varied'}")
+        for r in (r for r in ok if r["series"] == series):
             ax.annotate(_short(r), (r["wall_time_s"], r["error"]), fontsize=7,
                         xytext=(4, 3), textcoords="offset points")
     front = sorted((r for r in ok if r["pareto"]), key=lambda r: r["wall_time_s"])
