@@ -128,9 +128,10 @@ def build_parser() -> argparse.ArgumentParser:
         "convergence", help="run a scene over a ladder of discretisations: observed orders, "
         "extrapolated values, each run's error and cost, the Pareto front",
         description="Run SCENE at every mesh level of each element pair and with one knob "
-        "(grading, step cap, Newton tolerance) varied at a time; finished runs in DIR are "
-        "reused. Writes DIR/runs/<name>/, DIR/convergence.csv, DIR/estimates.csv, "
-        "DIR/convergence.md, DIR/pareto.png and DIR/convergence.json (docs/accuracy.md).")
+        "(grading, surface refinement, step cap, Newton tolerance) varied at a time; finished "
+        "runs in DIR are reused. Writes DIR/runs/<name>/, DIR/convergence.csv, "
+        "DIR/estimates.csv, DIR/convergence.md, DIR/pareto.png and DIR/convergence.json "
+        "(docs/accuracy.md).")
     conv.add_argument("scene", type=Path, metavar="SCENE.toml")
     conv.add_argument("--out", type=Path, required=True, metavar="DIR")
     conv.add_argument("--pairs", metavar="EL/PR,...", default="Q4/P0,Q9/P1,Q4/none",

@@ -9,6 +9,7 @@ runs a scene with ``target = 0.02`` against the shipped calibration's extrapolat
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -176,8 +177,9 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
     worst = {}
     for q, ref in entry["reference"].items():
         worst[q] = abs(got[q] - ref["extrapolated"]) / abs(ref["extrapolated"])
-    print(sc.accuracy.choice, max(worst.values()))
-    assert max(worst.values()) <= 0.02, worst
+    print(sc.accuracy.choice, worst)
+    # a quantity the run did not produce (nan) fails as surely as one too far off
+    assert all(math.isfinite(v) and v <= 0.02 for v in worst.values()), worst
 
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():

@@ -200,6 +200,25 @@ def test_each_series_gets_its_own_richardson_estimate_and_the_smaller_band_is_th
     assert ref["uncertainty"] == pytest.approx(1.25 * (f2 - f1) / (2**0.8 - 1), rel=1e-9)
 
 
+def test_a_quantity_one_series_finds_and_another_does_not_has_no_reference():
+    """The unrefined series finds a turned minimum of pz on every level (a tooth of the
+    saw-tooth), the refined one none (pz still falling): pz_min depends on the discretisation
+    for its existence, so it is listed as undefined and has no reference; a quantity both find
+    keeps its reference, and the locking Q4/none is not asked."""
+    from powdercompact.studies.convergence import _estimates, _reference, undefined
+
+    def row(level, series, pz_min, pair="Q4/P0"):
+        return {"role": "mesh", "pair": pair, "series": series, "level": level,
+                "quantities": {"pz_min": pz_min, "q": 1.0 + 0.5**level}}
+
+    rows = ([row(lv, "Q4/P0", 1.5 + 0.01 * lv) for lv in (1, 2, 3)]
+            + [row(lv, "Q4/P0:s8", math.nan) for lv in (1, 2, 3)]
+            + [row(lv, "Q4/none", math.nan, "Q4/none") for lv in (1, 2, 3)])
+    est = _estimates(rows)
+    assert undefined(est) == {"pz_min": "none on the finest level of Q4/P0:s8; found on Q4/P0"}
+    assert set(_reference(est)) == {"q"}
+
+
 def test_convergence_command_refuses_a_bad_surface_refinement(tmp_path, capsys):
     out = tmp_path / "bad"
     assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),

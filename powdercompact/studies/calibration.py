@@ -44,6 +44,7 @@ def column_errors(run: dict, reference: dict) -> dict:
 def calibration_entry(record: dict, description: str) -> dict:
     """The entry of one study (its convergence.json ``record``)."""
     cands = [{**{k: r[k] for k in KNOBS}, "status": r["status"], "role": r["role"],
+              "series": r.get("series", r["pair"]),
               "error": r["error"], "error_uncertainty": r["error_uncertainty"],
               "column_errors": column_errors(r, record["reference"]),
               "wall_time_s": r["wall_time_s"], "factorisations": r["factorisations"],
@@ -52,7 +53,8 @@ def calibration_entry(record: dict, description: str) -> dict:
     stage = [s for s in record["scene"]["load"]["stage"] if s["kind"] != "unload"][-1]
     stop = {k: v for k, v in stage.items() if k.startswith("to_")}
     return {"ladder": description, "stop": stop, "points": record["points"],
-            "reference": record["reference"], "candidates": cands,
+            "reference": record["reference"], "undefined": record.get("undefined", {}),
+            "candidates": cands,
             "made": datetime.now(UTC).isoformat(timespec="seconds"),
             "powdercompact": powdercompact.__version__}
 

@@ -364,14 +364,37 @@ def _estimates(rows: list[dict]) -> list[dict]:
     return out
 
 
+def _mixed(estimates: list[dict]) -> list[dict]:
+    """The estimates of the mixed pairs, or all when the ladder has none: a displacement-only
+    element locks in plastic flow, and its values converge, if at all, to something else
+    (docs/theory.md)."""
+    return [e for e in estimates if not e["pair"].endswith("/none")] or estimates
+
+
+def undefined(estimates: list[dict]) -> dict[str, str]:
+    """{quantity: why}: the quantities that one series finds on its finest level and another
+    does not (a minimum of pz that has turned on one and is still falling on the other): their
+    existence depends on the discretisation, so no value of theirs is a converged one."""
+    out = {}
+    for q in dict.fromkeys(e["quantity"] for e in estimates):
+        found = {e["series"]: math.isfinite(e["values"][-1]) for e in _mixed(estimates)
+                 if e["quantity"] == q and e["values"]}
+        if any(found.values()) and not all(found.values()):
+            missing = ", ".join(k for k, v in found.items() if not v)
+            there = ", ".join(k for k, v in found.items() if v)
+            out[q] = f"none on the finest level of {missing}; found on {there}"
+    return out
+
+
 def _reference(estimates: list[dict]) -> dict:
-    """Per quantity the estimate of smallest relative uncertainty (ties: the first pair),
-    among the mixed pairs: a displacement-only element locks in plastic flow, and its values
-    converge, if at all, to something else (docs/theory.md), so it is a reference only where
-    the ladder has no mixed pair."""
-    mixed = [e for e in estimates if not e["pair"].endswith("/none")]
+    """Per quantity the estimate of smallest relative uncertainty (ties: the first series)
+    among the mixed pairs (:func:`_mixed`: the displacement-only element only where the
+    ladder has no mixed pair); none for an :func:`undefined` quantity."""
+    skip = undefined(estimates)
     ref = {}
-    for e in mixed or estimates:
+    for e in _mixed(estimates):
+        if e["quantity"] in skip:
+            continue
         u = e["relative_uncertainty"]
         if not math.isfinite(u):
             continue
@@ -461,10 +484,15 @@ def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[
         fh.write(markdown_table(short, digits=3))
         fh.write("\n## Estimates\n\n")
         fh.write(markdown_table(est_t, digits=4))
+        gone = undefined(estimates)
+        if gone:
+            fh.write("\n## Quantities without a converged value\n\n")
+            fh.writelines(f"- {q}: {why}\n" for q, why in gone.items())
     files.append(out / FILES["markdown"])
     files.append(pareto_plot(rows, out / FILES["plot"], title=f"{base.scene.name}: error "
                              "against wall time"))
     record = {"scene": base.to_dict(), "points": points, "ladder": asdict(ladder),
+              "undefined": undefined(estimates),
               "reference": {q: {k: e[k] for k in ("pair", "series", "extrapolated",
                                                   "uncertainty", "relative_uncertainty", "order",
                                                   "behaviour")}
