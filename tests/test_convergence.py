@@ -253,10 +253,10 @@ def test_the_yield_point_of_a_bilinear_probe_is_its_plateau():
 
 def test_the_study_reads_the_yield_point_of_a_scene_ending_with_a_reload():
     """A History of compaction, unload, re-load (stage numbers 1, 2, 3): its quantities hold
-    ``yield_sy`` of the re-loading rows, started from the last unloaded row; a history of one
-    stage has none."""
+    ``yield_sy`` of the re-loading rows, started from the last unloaded row, and the others are
+    read from the compaction rows only; a history of one stage has no yield point."""
     from powdercompact.runner import History
-    from powdercompact.studies.convergence import probe_of, quantities
+    from powdercompact.studies.convergence import loading_of, probe_of, quantities
 
     probe = bilinear_probe()
     load = {"Er": np.zeros(3), "Ez": np.array([-0.1, -0.2, -0.3]),
@@ -267,8 +267,33 @@ def test_the_study_reads_the_yield_point_of_a_scene_ending_with_a_reload():
     stages = np.r_[np.full(3, 1), 2, np.full(len(probe["Ez"]), 3)]
     kinds = [{"kind": "uniaxial"}, {"kind": "unload"}, {"kind": "uniaxial"}]
     h = History(columns, stages, {"scene": {"load": {"stage": kinds}}})
-    got = quantities(h.columns, {"Ez": [-0.2]}, probe_of(h))
+    got = quantities(loading_of(h), {"Ez": [-0.2]}, probe_of(h))
     assert got["yield_sy"] == pytest.approx(0.8, rel=1e-12)
+    assert got["Sz_sy@Ez=-0.2"] == pytest.approx(0.7)
+    assert list(loading_of(h)["Ez"]) == [-0.1, -0.2, -0.3]
     single = History(load, np.full(3, 1), {"scene": {"load": {"stage": kinds[:1]}}})
-    assert probe_of(single) is None
+    assert probe_of(single) is None and loading_of(single) is single.columns
     assert "yield_sy" not in quantities(single.columns, {"Ez": [-0.2]}, probe_of(single))
+
+
+@pytest.mark.slow  # two runs with a probe: about 20 s on two shared cores
+def test_the_study_estimates_the_yield_point_of_a_real_reload(tmp_path):
+    """Uniaxial to -Ez 0.05, unload, re-load to -Ez 0.06 at levels 0 and 1 (Q4/P0): the
+    unloading is elastic, so the re-loading of a perfectly plastic particle yields at the
+    stress it was compacted to (paper, sec. 4.4): yield_sy within 1 % of Sz at -Ez 0.05, read
+    from the compaction rows (measured: 0.4159 against 0.4153 at level 0, 0.2954 against 0.2930
+    at level 1, the offset of 0.002 adding the rest); and yield_sy has a two-mesh estimate."""
+    from powdercompact.studies.convergence import Ladder, convergence
+
+    scene = {"mesh": {"element": "Q4", "pressure": "P0", "level": 1},
+             "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.05}, {"kind": "unload"},
+                                {"kind": "uniaxial", "to_Ez": -0.06}]},
+             "stepping": {"initial_increment": 2e-4, "max_increment": 2e-3}}
+    ladder = Ladder((("Q4", "P0"),), {"Q4/P0": (0, 1)}, (), (), (), ())
+    result = convergence(scene, tmp_path / "conv", ladder=ladder, points={"Ez": [-0.05]},
+                         max_workers=1, progress=False)
+    for r in result.rows:
+        q = r["quantities"]
+        assert r["status"] == "completed"
+        assert q["yield_sy"] == pytest.approx(q["Sz_sy@Ez=-0.05"], rel=0.01)
+    assert result.reference["yield_sy"]["behaviour"] == "two meshes"

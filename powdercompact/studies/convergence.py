@@ -212,20 +212,39 @@ def yield_stress(probe: dict, start: dict) -> float:
         return math.nan
 
 
-def probe_of(h) -> tuple[dict, dict] | None:
-    """(columns of the re-loading stage, last row before it) of a History whose scene ends
-    with a compaction stage right after an ``unload`` stage; None for any other history."""
-    kinds = [s["kind"] for s in (h.info.get("scene") or {}).get("load", {}).get("stage", [])]
-    n = len(kinds)
-    if n < 3 or kinds[-2] != "unload" or kinds[-1] == "unload" or not len(h):
-        return None
-    before = np.nonzero(h.stages < n)[0]
+def probe_of(h, scene: dict | None = None) -> tuple[dict, dict] | None:
+    """(columns of the re-loading stage, last row before it) of a History whose scene (``scene``
+    or the one in ``h.info``) ends with a compaction stage right after an ``unload`` stage;
+    None for any other history."""
+    n = _probe_stage(h, scene)
+    before = np.nonzero(h.stages < n)[0] if n else ()
     if not len(before):
         return None
     i = before[-1]
     start = {k: float(h.columns[k][i]) for k in ("Er", "Ez", "Sr_sy", "Sz_sy")
              if k in h.columns}
     return h.stage(n), start
+
+
+def loading_of(h, scene: dict | None = None) -> dict:
+    """The columns of ``h`` before its unload and re-loading probe (all of them without one):
+    the rows the other quantities are read from (the probe's unloading is not a minimum of
+    pz)."""
+    n = _probe_stage(h, scene)
+    if not n:
+        return h.columns
+    keep = h.stages < n - 1
+    return {k: v[keep] for k, v in h.columns.items()}
+
+
+def _probe_stage(h, scene: dict | None) -> int:
+    """The (1-based) number of the re-loading stage of ``h``, 0 when it has none."""
+    stages = (scene or h.info.get("scene") or {}).get("load", {}).get("stage", [])
+    kinds = [s["kind"] for s in stages]
+    n = len(kinds)
+    if n < 3 or kinds[-2] != "unload" or kinds[-1] == "unload" or not len(h):
+        return 0
+    return n
 
 
 def quantities(columns: dict, points: dict, probe: tuple[dict, dict] | None = None
@@ -337,7 +356,7 @@ def _row(d: Discretisation, role: str, h, points: dict) -> dict:
             "evaluations": int(counters.get("evaluations", -1)),
             "wall_time_s": float(info.get("wall_time_s", h.info.get("wall_time_s", math.nan))),
             "peak_memory_mib": float(info.get("peak_memory_mib") or math.nan),
-            "quantities": (quantities(h.columns, points, probe_of(h))
+            "quantities": (quantities(loading_of(h, sc), points, probe_of(h, sc))
                            if h.status == "completed" else {})}
 
 
