@@ -151,17 +151,17 @@ def test_the_shipped_calibration_comes_from_a_convergence_study():
     assert entry["reference"] and entry["points"]
 
 
-# The shipped calibration (uniaxial to -Ez 0.3 on the compiled core: Q4/P0 levels 1-4, Q4/P0
-# with surface x8 levels 1-3, Q9/P1 1-2; docs/accuracy.md) has no discretisation estimated
-# within 0.02: the most accurate, Q4/P0 level 3 with surface x8, is at 0.0099 from the
-# extrapolated values, whose own band is 0.041 (pz at -Ez 0.225 on the x8 ladder, 1.702, 1.696,
-# 1.673 for levels 1-3, diverges: the last change, 1.4 %, is the remaining tooth of the contact
-# growing node by node, and a divergent band is three times it). Estimated 0.0511 > 0.02, so the
-# scene is refused with that message; strict, so a calibration that meets 0.02 makes this test
-# pass and the mark must go.
+# The shipped calibration (uniaxial to -Ez 0.3 on the compiled core with contact events located
+# on the gap: Q4/P0 levels 1-4, Q4/P0 with surface x8 levels 1-3, Q9/P1 1-2; docs/accuracy.md)
+# has no discretisation estimated within 0.02: the most accurate, Q4/P0 level 3 with surface x8,
+# is at 0.0100 from the extrapolated values, whose own band is 0.0417 (pz at -Ez 0.225 on the x8
+# ladder, 1.7023, 1.6956, 1.6724 for levels 1-3, diverges: the last change, 1.4 %, is the
+# remaining tooth of the contact growing node by node, and a divergent band is three times it).
+# Estimated 0.0517 > 0.02, so the scene is refused with that message; strict, so a calibration
+# that meets 0.02 makes this test pass and the mark must go.
 @pytest.mark.xfail(strict=True, raises=SceneError,
                    reason="no calibrated uniaxial discretisation meets 0.02: the best, Q4/P0 "
-                   "level 3 with surface x8, is estimated at 0.0099 + 0.0411 = 0.0511")
+                   "level 3 with surface x8, is estimated at 0.0100 + 0.0417 = 0.0517")
 @pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
 def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
     """The scene asks for 0.02 on the calibrated path and range; every quantity the study
@@ -187,14 +187,14 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
     """What the slow test above meets today, checked in the default run: the refusal names
-    Q4/P0 level 3 with surface x8 and its estimated error (0.0099 + 0.0411 = 0.0511, the
+    Q4/P0 level 3 with surface x8 and its estimated error (0.0100 + 0.0417 = 0.0517, the
     shipped calibration)."""
     with pytest.raises(SceneError) as exc:
         Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
                               "accuracy": {"target": 0.02}})
     msg = str(exc.value)
     assert "no calibrated uniaxial discretisation meets 0.02" in msg
-    assert "Q4/P0 level 3, surface_refinement 8" in msg and "estimated at 0.0511" in msg
+    assert "Q4/P0 level 3, surface_refinement 8" in msg and "estimated at 0.0517" in msg
 
 
 def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
@@ -213,12 +213,12 @@ def test_check_says_what_the_accuracy_chose(tmp_path, capsys):
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
     assert "mesh       Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: " \
-           "estimated error 0.236" in out
+           "estimated error 0.237" in out
 
 
 def test_check_says_when_the_accuracy_chose_a_refined_surface(tmp_path, capsys):
-    """0.06 on the shipped calibration: Q4/P0 level 2 with surface x8 (0.0154 + 0.0411 =
-    0.0566, 181 s), cheaper than level 3 with surface x4 (0.0529, 290 s)."""
+    """0.06 on the shipped calibration: Q4/P0 level 2 with surface x8 (0.0139 + 0.0417 =
+    0.0556, 125 s), cheaper than level 3 with surface x4 (0.0531, 248 s)."""
     from powdercompact.cli import main
 
     path = tmp_path / "acc.toml"
@@ -227,4 +227,4 @@ def test_check_says_when_the_accuracy_chose_a_refined_surface(tmp_path, capsys):
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
     assert "mesh       Q4/P0, level 2, grading 4, surface x8 (chosen for [accuracy] target " \
-           "0.06: estimated error 0.0566" in out
+           "0.06: estimated error 0.0556" in out
