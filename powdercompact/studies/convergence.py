@@ -23,9 +23,10 @@ its relative distance to the reference, the largest over the quantities (``error
 cost the run.json record: wall time, peak memory, increments, attempts, factorisations,
 evaluations.
 
-Files in ``out``: ``convergence.csv`` (one row per run), ``estimates.csv`` (one row per pair and
-quantity), ``convergence.md`` (both as Markdown), ``pareto.png`` (error against wall time,
-log-log, one marker per pair, the Pareto front joined, the default discretisation ringed) and
+Files in ``out``: ``convergence.csv`` (one row per run), ``estimates.csv`` (one row per series
+and quantity), ``convergence.md`` (both as Markdown, and the quantities without a converged
+value), ``pareto.png`` (error against wall time, log-log, one marker per pair, one colour per
+series, the Pareto front joined, the default discretisation ringed) and
 ``convergence.json`` (the ladder, the references and every run's error and cost: what
 :mod:`powdercompact.studies.calibration` reads).
 """
