@@ -56,6 +56,7 @@ from powdercompact.studies.sweeps import (
     value_at,
     write_table,
 )
+from powdercompact.studies.yield_point import YieldNotFound, yield_point
 
 PAIRS = (("Q4", "P0"), ("Q9", "P1"), ("Q4", "none"))
 LEVELS = {"Q4/P0": (1, 2, 3, 4), "Q9/P1": (0, 1, 2, 3), "Q4/none": (1, 2, 3)}
@@ -205,8 +206,6 @@ def yield_stress(probe: dict, start: dict) -> float:
     Sz_sy): where the plastic strain off the elastic re-loading line reaches 0.002 (paper,
     sec. 4.4; :func:`~powdercompact.studies.yield_point.yield_point`, "offset"); nan when the
     probe does not reach it."""
-    from powdercompact.studies.yield_point import YieldNotFound, yield_point
-
     try:
         return float(yield_point(probe, "offset", YIELD_OFFSET, start=start).stress)
     except YieldNotFound:
