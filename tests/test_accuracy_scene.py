@@ -9,6 +9,7 @@ runs a scene with ``target = 0.02`` against the shipped calibration's extrapolat
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -87,6 +88,28 @@ def test_a_target_nothing_meets_names_the_best_there_is(calibration):
     assert "Q4/P0 level 3" in msg and "0.016" in msg
 
 
+def test_a_chosen_surface_refinement_is_written_into_the_mesh_and_the_choice(tmp_path,
+                                                                           monkeypatch):
+    """A candidate refined at the surface (``surface_refinement`` 8) is chosen like any other;
+    the scene as run has ``[mesh] surface_refinement = 8`` and the choice says so; a candidate
+    that does not list the knob (calibrations made before it) is unrefined."""
+    data = {"paths": {"uniaxial": {"ladder": "test ladder", "candidates": [
+        cand("Q4", "P0", 3, 0.05, 0.01, 40.0),
+        cand("Q4", "P0", 2, 0.008, 0.004, 90.0, surface_refinement=8)]}}}
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(data))
+    monkeypatch.setattr(cal, "CALIBRATION_FILE", path)
+    sc = Scene.model_validate(scene(accuracy={"target": 0.02}))
+    assert (sc.mesh.level, sc.mesh.surface_refinement) == (2, 8)
+    assert sc.to_dict()["mesh"]["surface_refinement"] == 8
+    assert sc.accuracy.choice["chosen_surface_refinement"] == 8
+    loose = Scene.model_validate(scene(accuracy={"target": 0.1}))
+    assert (loose.mesh.level, loose.mesh.surface_refinement) == (3, 1)
+    assert loose.accuracy.choice["chosen_surface_refinement"] == 1
+    with pytest.raises(SceneError, match="Q4/P0 level 2, surface_refinement 8"):
+        Scene.model_validate(scene(accuracy={"target": 0.01}))
+
+
 def test_an_explicit_step_cap_restricts_the_choice(calibration):
     sc = Scene.model_validate(scene(accuracy={"target": 0.02},
                                     stepping={"max_increment": 0.01}))
@@ -128,14 +151,17 @@ def test_the_shipped_calibration_comes_from_a_convergence_study():
     assert entry["reference"] and entry["points"]
 
 
-# The shipped calibration (uniaxial to -Ez 0.3, Q4/P0 levels 1-4, Q9/P1 1-2) has no
-# discretisation estimated within 0.02 on today's core: the most accurate, Q4/P0 level 4, is at
-# 0.033 from the extrapolated values, whose own band is 0.154 (pz at -Ez 0.075 oscillates with
-# the node-by-node growth of the contact; docs/accuracy.md). The scene is refused with that
-# message; strict, so a calibration that meets 0.02 (the smooth contact of the new core) makes
-# this test pass and the mark must go.
+# The shipped calibration (uniaxial to -Ez 0.3 on the compiled core with contact events located
+# on the gap: Q4/P0 levels 1-4, Q4/P0 with surface x8 levels 1-3, Q9/P1 1-2; docs/accuracy.md)
+# has no discretisation estimated within 0.02: the most accurate, Q4/P0 level 3 with surface x8,
+# is at 0.0100 from the extrapolated values, whose own band is 0.0417 (pz at -Ez 0.225 on the x8
+# ladder, 1.7023, 1.6956, 1.6724 for levels 1-3, diverges: the last change, 1.4 %, is the
+# remaining tooth of the contact growing node by node, and a divergent band is three times it).
+# Estimated 0.0517 > 0.02, so the scene is refused with that message; strict, so a calibration
+# that meets 0.02 makes this test pass and the mark must go.
 @pytest.mark.xfail(strict=True, raises=SceneError,
-                   reason="no calibrated uniaxial discretisation meets 0.02 on today's core")
+                   reason="no calibrated uniaxial discretisation meets 0.02: the best, Q4/P0 "
+                   "level 3 with surface x8, is estimated at 0.0100 + 0.0417 = 0.0517")
 @pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
 def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
     """The scene asks for 0.02 on the calibrated path and range; every quantity the study
@@ -154,19 +180,21 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
     worst = {}
     for q, ref in entry["reference"].items():
         worst[q] = abs(got[q] - ref["extrapolated"]) / abs(ref["extrapolated"])
-    print(sc.accuracy.choice, max(worst.values()))
-    assert max(worst.values()) <= 0.02, worst
+    print(sc.accuracy.choice, worst)
+    # a quantity the run did not produce (nan) fails as surely as one too far off
+    assert all(math.isfinite(v) and v <= 0.02 for v in worst.values()), worst
 
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
     """What the slow test above meets today, checked in the default run: the refusal names
-    Q4/P0 level 4 and its estimated error (0.0328 + 0.1539 = 0.187, the shipped calibration)."""
+    Q4/P0 level 3 with surface x8 and its estimated error (0.0100 + 0.0417 = 0.0517, the
+    shipped calibration)."""
     with pytest.raises(SceneError) as exc:
         Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
                               "accuracy": {"target": 0.02}})
     msg = str(exc.value)
     assert "no calibrated uniaxial discretisation meets 0.02" in msg
-    assert "Q4/P0 level 4" in msg and "estimated at 0.187" in msg
+    assert "Q4/P0 level 3, surface_refinement 8" in msg and "estimated at 0.0517" in msg
 
 
 def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
@@ -184,5 +212,19 @@ def test_check_says_what_the_accuracy_chose(tmp_path, capsys):
                     'to_Ez = -0.3\n')
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "mesh       Q4/P0, level 2, grading 4 (chosen for [accuracy] target 0.3: " \
-           "estimated error 0.279" in out
+    assert "mesh       Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: " \
+           "estimated error 0.237" in out
+
+
+def test_check_says_when_the_accuracy_chose_a_refined_surface(tmp_path, capsys):
+    """0.06 on the shipped calibration: Q4/P0 level 2 with surface x8 (0.0139 + 0.0417 =
+    0.0556, 125 s), cheaper than level 3 with surface x4 (0.0531, 248 s)."""
+    from powdercompact.cli import main
+
+    path = tmp_path / "acc.toml"
+    path.write_text('[accuracy]\ntarget = 0.06\n[[load.stage]]\nkind = "uniaxial"\n'
+                    'to_Ez = -0.3\n')
+    assert main(["check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "mesh       Q4/P0, level 2, grading 4, surface x8 (chosen for [accuracy] target " \
+           "0.06: estimated error 0.0556" in out
