@@ -19,9 +19,9 @@ from powdercompact.scene import Scene
 def _history(density0, ez_end=-0.3, n=40):
     ez = np.linspace(-1e-4, ez_end, n)
     d = density0 / np.exp(ez)
+    p = 1.0 + 2.0 * np.exp(ez / 0.1)
     return SimpleNamespace(status="completed", columns={
-        "Ez": ez, "density": d, "pz_sy": 1.0 + 2.0 * np.exp(ez / 0.1),
-        "Sm_sy": 3.0 * (d - density0)})
+        "Ez": ez, "density": d, "pz_sy": p, "p1_sy": p, "Sm_sy": 3.0 * (d - density0)})
 
 
 def test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene():
@@ -31,7 +31,11 @@ def test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene():
     runs = SimpleNamespace(RunSpec=lambda name, scene: SimpleNamespace(name=name, scene=scene))
     for quick, level_3d in ((True, beyond.QUICK_LEVEL_3D), (False, beyond.FULL_LEVEL_3D)):
         specs = beyond.specs(runs, quick, level_2d=1)
-        assert len(specs) == 3 * len(beyond.cells())
+        on = {(c, p) for c in beyond.cells() for p in beyond.PATHS if beyond.runs_on(c, p)}
+        assert {s.name for s in specs} == {beyond.run_name(c, p) for c, p in on}
+        # every cell on the compaction paths; BCC and FCC refuse uniaxial's free strain
+        assert {c for c, p in on if p != "uniaxial"} == set(beyond.cells())
+        assert {c for c, p in on if p == "uniaxial"} == set(beyond.cells()) - {"bcc", "fcc"}
         for s in specs:
             scene = Scene.model_validate(s.scene)  # each is a scene the runner accepts
             if scene.geometry.kind == "sphere3d":
@@ -43,7 +47,6 @@ def test_beyond_figures_hold_every_cell_and_helle(tmp_path):
                  for c in beyond.cells() for p in beyond.PATHS}
     figs = beyond.make_figures(tmp_path, histories, MODELS.get("helle")())
     assert [f.name for f in figs] == list(beyond.FIGURES)
-    labels = {beyond.cell_label(c) for c in beyond.cells()}
     for f in figs:
         assert f.complete, (f.name, f.missing)
         assert f.png.stat().st_size > 5000
@@ -51,8 +54,9 @@ def test_beyond_figures_hold_every_cell_and_helle(tmp_path):
             rows = list(csv.reader(fh))
         assert tuple(rows[0]) == CSV_COLUMNS[f.name]
         held = {r[0] for r in rows[1:]}
-        want = labels | ({"Helle eq. 9, density_0 = 0.64"} if "_Sm_" in f.name else set())
-        assert held == want, f.name
+        assert held == beyond.series(f.name), f.name
+        if f.name == "beyond_pz_closed_die":  # BCC and FCC by their nearest contacts
+            assert "3D BCC: nearest contacts (p1)" in held
 
 
 def test_a_missing_run_is_named(tmp_path):

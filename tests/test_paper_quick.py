@@ -135,9 +135,7 @@ FE_SERIES = {
     "fig16a": {s for s in PRECOMPACT_SERIES if "isostatic" in s},
     "fig16b": {s for s in PRECOMPACT_SERIES if "closed_die" in s},
     # the beyond section (paper/beyond.py): every cell the schema accepts, Helle on Sm
-    **{name: {beyond.cell_label(c) for c in beyond.cells()}
-       | ({"Helle eq. 9, density_0 = 0.64"} if "_Sm_" in name else set())
-       for name in beyond.FIGURES},
+    **{name: beyond.series(name) for name in beyond.FIGURES},
 }
 
 

@@ -26,6 +26,7 @@ import numpy as np
 from powdercompact.paper.figures.colours import MODEL_COLOURS
 from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns
 from powdercompact.paper.figures.drawing import draw
+from powdercompact.scene import Scene, SceneError
 from powdercompact.scene.geometry import Geometry
 
 log = logging.getLogger("powdercompact.paper.beyond")
@@ -69,20 +70,53 @@ def run_name(cell: str, path: str) -> str:
     return f"beyond_{cell}_{path}"
 
 
+def scene_of(cell: str, path: str, level: int) -> dict:
+    """The scene table of one (cell, path): an H8/P0 octant at ``level`` for a 3D array, the
+    axisymmetric cell's Q4/P0 quarter disk (the paper's element) at ``level`` otherwise."""
+    mesh = ({"element": "Q4", "level": level} if cell == "axisymmetric"
+            else {"element": "H8", "level": level})
+    return {"geometry": dict(cells()[cell]), "mesh": mesh,
+            "material": {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0},
+            "load": {"stage": [dict(PATHS[path])]}}
+
+
+def runs_on(cell: str, path: str) -> bool:
+    """Whether the scene schema accepts ``cell`` on ``path`` (BCC and FCC refuse a free
+    strain: uniaxial has none of their curves, docs/theory.md section 11)."""
+    try:
+        Scene.model_validate(scene_of(cell, path, 0))
+    except SceneError:
+        return False
+    return True
+
+
 def specs(runs_api, quick: bool, level_2d: int) -> list:
-    """RunSpecs of every (cell, path): H8/P0 octants at the mode's 3D level, the axisymmetric
-    cell at ``level_2d`` (Q4/P0, the paper's element)."""
-    material = {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0}
+    """RunSpecs of every (cell, path) the schema accepts: octants at the mode's 3D level, the
+    axisymmetric cell at ``level_2d``."""
     level_3d = QUICK_LEVEL_3D if quick else FULL_LEVEL_3D
-    out = []
-    for cell, geometry in cells().items():
-        mesh = ({"element": "Q4", "level": level_2d} if cell == "axisymmetric"
-                else {"element": "H8", "level": level_3d})
-        for path, stage in PATHS.items():
-            out.append(runs_api.RunSpec(run_name(cell, path), {
-                "geometry": dict(geometry), "mesh": mesh, "material": dict(material),
-                "load": {"stage": [dict(stage)]}}))
-    return out
+    return [runs_api.RunSpec(run_name(cell, path), scene_of(
+                cell, path, level_2d if cell == "axisymmetric" else level_3d))
+            for cell in cells() for path in PATHS if runs_on(cell, path)]
+
+
+NEAREST_CONTACT_ARRAYS = ("bcc", "fcc")  # no wall normal to z: their pressure is p1_sy
+
+
+def pressure_of(cell: str) -> tuple[str, str]:
+    """(history column, curve label) of a cell's contact pressure on the pz figures: pz_sy on
+    the wall normal to z, or the nearest contacts' p1_sy of a BCC or FCC cell."""
+    if cell in NEAREST_CONTACT_ARRAYS:
+        return "p1_sy", f"{cell_label(cell)}: nearest contacts (p1)"
+    return "pz_sy", cell_label(cell)
+
+
+def series(name: str) -> set[str]:
+    """The curve labels figure ``name`` draws when every run it needs has completed."""
+    path = next(p for p in PATHS if name.endswith(p))
+    on = [c for c in cells() if runs_on(c, path)]
+    if name.startswith("beyond_pz_"):
+        return {pressure_of(c)[1] for c in on}
+    return {cell_label(c) for c in on} | {f"Helle eq. 9, density_0 = {DENSITY_0:g}"}
 
 
 def _ok(h):
@@ -94,11 +128,14 @@ def figure_pz(path: str, histories: dict, png) -> FigureResult:
     """pz/sigma_y against -Ez on ``path``, one curve per cell."""
     curves, missing = [], []
     for k, cell in enumerate(cells()):
+        if not runs_on(cell, path):
+            continue
         c = columns(_ok(histories.get(run_name(cell, path))))
-        if c is None or "pz_sy" not in c:
+        key, label = pressure_of(cell)
+        if c is None or key not in c:
             missing.append(f"{cell_label(cell)} run")
             continue
-        curves.append(Curve(cell_label(cell), -c["Ez"], c["pz_sy"],
+        curves.append(Curve(label, -c["Ez"], c[key],
                             {"ls": CELL_STYLES[k % len(CELL_STYLES)]}, path=path))
     name = f"beyond_pz_{path}"
     return draw(png, name, f"Beyond: mean contact pressure, {PATH_TITLES[path]}", "-Ez",
@@ -112,6 +149,8 @@ def figure_Sm(path: str, histories: dict, png, helle=None) -> FigureResult:
     curves, missing = [], []
     lo = 1.0
     for k, cell in enumerate(cells()):
+        if not runs_on(cell, path):
+            continue
         c = columns(_ok(histories.get(run_name(cell, path))))
         if c is None or "Sm_sy" not in c:
             missing.append(f"{cell_label(cell)} run")
