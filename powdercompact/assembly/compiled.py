@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from powdercompact.materials.small_compiled import inv3
+
 
 @njit(cache=True, nogil=True)
 def gradient_components(B, ue):
@@ -139,23 +141,17 @@ def jacobian_3d(H):
     FinvT = np.empty((n_e, n_q, 3, 3))
     d2J = np.empty((n_e, n_q, 9, 9))
     F = np.empty((3, 3))
+    Fi = np.empty((3, 3))
     for e in range(n_e):
         for q in range(n_q):
             for i in range(3):
                 for j in range(3):
                     F[i, j] = H[e, q, i, j] + (1.0 if i == j else 0.0)
-            c00 = F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]
-            c01 = F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]
-            c02 = F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]
-            det = F[0, 0] * c00 + F[0, 1] * c01 + F[0, 2] * c02
-            G = FinvT[e, q]  # the cofactor matrix over det
-            G[0, 0], G[0, 1], G[0, 2] = c00 / det, c01 / det, c02 / det
-            G[1, 0] = (F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]) / det
-            G[1, 1] = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) / det
-            G[1, 2] = (F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]) / det
-            G[2, 0] = (F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]) / det
-            G[2, 1] = (F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]) / det
-            G[2, 2] = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) / det
+            det = inv3(F, Fi)
+            G = FinvT[e, q]
+            for i in range(3):
+                for j in range(3):
+                    G[i, j] = Fi[j, i]
             J[e, q] = det
             for a in range(9):
                 i, j = a // 3, a % 3

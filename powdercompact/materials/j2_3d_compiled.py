@@ -17,25 +17,10 @@ import math
 import numpy as np
 from numba import njit
 
+from powdercompact.materials.small_compiled import inv3, log_dd
+
 PAIRS_A = np.array([0, 0, 0, 1, 1, 2])  # tensors._PAIRS: (a, b) with a <= b
 PAIRS_B = np.array([0, 1, 2, 1, 2, 2])
-
-
-@njit(cache=True, nogil=True)
-def _inv3(F, out):
-    """out = F^-1 by the adjugate; returns det F."""
-    c00 = F[1, 1] * F[2, 2] - F[1, 2] * F[2, 1]
-    c01 = F[1, 2] * F[2, 0] - F[1, 0] * F[2, 2]
-    c02 = F[1, 0] * F[2, 1] - F[1, 1] * F[2, 0]
-    det = F[0, 0] * c00 + F[0, 1] * c01 + F[0, 2] * c02
-    out[0, 0], out[1, 0], out[2, 0] = c00 / det, c01 / det, c02 / det
-    out[0, 1] = (F[0, 2] * F[2, 1] - F[0, 1] * F[2, 2]) / det
-    out[1, 1] = (F[0, 0] * F[2, 2] - F[0, 2] * F[2, 0]) / det
-    out[2, 1] = (F[0, 1] * F[2, 0] - F[0, 0] * F[2, 1]) / det
-    out[0, 2] = (F[0, 1] * F[1, 2] - F[0, 2] * F[1, 1]) / det
-    out[1, 2] = (F[0, 2] * F[1, 0] - F[0, 0] * F[1, 2]) / det
-    out[2, 2] = (F[0, 0] * F[1, 1] - F[0, 1] * F[1, 0]) / det
-    return det
 
 
 @njit(cache=True, nogil=True)
@@ -73,16 +58,6 @@ def _eigh3(A, lam, v):
                 v[k, p], v[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
     for i in range(3):
         lam[i] = a[i, i]
-
-
-@njit(cache=True, nogil=True)
-def _log_dd(la, lb):
-    """(ln la - ln lb)/(la - lb) as tensors.log_divided_difference: 2/s atanh(r)/r."""
-    s = la + lb
-    r = (la - lb) / s
-    if r == 0.0:
-        return 2.0 / s
-    return 2.0 / s * (math.atanh(r) / r)
 
 
 @njit(cache=True, nogil=True)
@@ -133,7 +108,7 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
         Lg[:] = 0.0
         for q in range(6):
             a, c = PAIRS_A[q], PAIRS_B[q]
-            w = _log_dd(lam[a], lam[c]) * (1.0 if a == c else 2.0)
+            w = log_dd(lam[a], lam[c]) * (1.0 if a == c else 2.0)
             for r in range(9):
                 sw = S[q, r] * w
                 for m in range(9):
@@ -156,7 +131,7 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
             an[p] = alpha[p] + dg
             bN = 6.0 * G**2 * (dg / q_tr - 1.0 / (3.0 * G + H))
             norm = math.sqrt(2.0 / 3.0) * q_tr
-        _inv3(Fp, Fi)
+        inv3(Fp, Fi)
         # 3. plastic update: b_e = exp(2 eps_e) coaxial with b_trial, Cp^-1 = F^-1 b_e F^-T
         if plastic:
             e0, e1, e2 = 0.5 * math.log(lam[0]), 0.5 * math.log(lam[1]), 0.5 * math.log(lam[2])

@@ -14,17 +14,9 @@ import math
 import numpy as np
 from numba import njit
 
+from powdercompact.materials.small_compiled import log_dd
+
 SQ2 = math.sqrt(2.0)
-
-
-@njit(cache=True, nogil=True)
-def _log_dd2(l1, l2):
-    """(ln l1 - ln l2)/(l1 - l2), as materials.section.log_dd2."""
-    s = l1 + l2
-    x = (l1 - l2) / s
-    if x == 0.0:
-        return 2.0 / s
-    return 2.0 / s * (math.atanh(x) / x)
 
 
 @njit(cache=True, nogil=True)
@@ -123,7 +115,7 @@ def j2_section_update(F, Cp, alpha, G, H, sigma_y, tol, n_c):
             C[a, 3] = D3[a, 2] / lam[2]
             C[3, a] = D3[2, a] / lam[a]
         C[3, 3] = D3[2, 2] / lam[2]
-        C[2, 2] = shear * _log_dd2(lam[0], lam[1])
+        C[2, 2] = shear * log_dd(lam[0], lam[1])
         cc, ss, cs = 0.5 * (1.0 + c2), 0.5 * (1.0 - c2), s2 / SQ2
         R[0, 0], R[1, 0], R[2, 0] = cc, ss, cs
         R[0, 1], R[1, 1], R[2, 1] = ss, cc, -cs
