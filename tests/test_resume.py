@@ -157,10 +157,14 @@ def test_resume_into_a_new_folder_is_refused(straight, tmp_path, capsys):
 
 
 def test_resume_removes_the_temporaries_of_a_killed_write(straight, killed):
+    """A checkpoint and a VTK frame whose writes a SIGKILL cut short (the frame's temporary in
+    the vtk folder: left there once by the random-kill test of tests/test_faults.py)."""
     scene_file, _, history = straight
     (killed / ".checkpoint.npz.abc123.part").write_bytes(b"half")
+    (killed / "vtk").mkdir(exist_ok=True)
+    (killed / "vtk" / ".section_000004.vtu.i8uy9i48.part").write_bytes(b"")
     assert main(["run", str(scene_file), "--out", str(killed), "--quiet", "--resume"]) == 0
-    assert not list(killed.glob(".*.part")) and (killed / "history.csv").read_bytes() == history
+    assert not list(killed.rglob(".*.part")) and (killed / "history.csv").read_bytes() == history
 
 
 def test_resume_of_a_completed_run_changes_nothing(straight, tmp_path):

@@ -77,7 +77,8 @@ def continue_run(scene, out_dir, progress=False) -> History:
         verify_model(ck, model, here)
     except CheckpointError as exc:
         raise ResumeError(f"--resume refused: {exc}") from None
-    for stale in [*out.glob(".*.part"), *out.glob(".*.new")]:  # temporaries of a killed write
+    # temporaries of a killed write, in the run folder and below it (a VTK frame being written)
+    for stale in [*out.rglob(".*.part"), *out.rglob(".*.new")]:
         stale.unlink(missing_ok=True)
     done = ck.stages_done
     numbered = list(enumerate(scene.stages, 1))[done:]
