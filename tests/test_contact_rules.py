@@ -119,6 +119,23 @@ def test_without_event_location_the_load_jumps(located):
     assert departure > 0.2
 
 
+@pytest.mark.parametrize("depth, refused", [(0.5, False), (1.0, False), (1.5, True), (30.0, True)])
+def test_a_step_is_refused_exactly_when_a_node_entered_deeper_than_pen_tol(depth, refused):
+    """locate_contact_event's rule, at depths in units of pen_tol: a converged step whose
+    deepest entering node is at most pen_tol deep stands; any deeper is refused with a retry
+    fraction in (0, 1) (the regula falsi search then starts from it)."""
+    model = UnitCellModel(QuarterDisk(level=1), J2(E, NU, SY), walls=("top",))
+    driver = Driver(model)
+    node = int(model.walls["top"].candidates[-1])
+    res = NewtonResult(True, np.zeros(model.system.n_dofs))
+    res.penetration = {("top", node): depth * driver.pen_tol}
+    driver.locate_contact_event(res)
+    assert res.converged is (not refused)
+    assert (res.retry_factor is not None) is refused
+    if refused:
+        assert 0.0 < res.retry_factor < 1.0
+
+
 class _Result:
     """A stand-in for NewtonResult as run_steps sees it."""
 

@@ -105,7 +105,8 @@ MUTATIONS = [
       (f"{CR}::test_a_located_step_lands_within_the_penetration_tolerance",)),
     M("contact.event_lands_past_tolerance", "powdercompact/driver.py",
       "if pen <= self.pen_tol:", "if pen <= 20 * self.pen_tol:",
-      (f"{CR}::test_a_located_step_lands_within_the_penetration_tolerance",)),
+      (f"{CR}::test_a_located_step_lands_within_the_penetration_tolerance",
+       f"{CR}::test_a_step_is_refused_exactly_when_a_node_entered_deeper_than_pen_tol")),
     # --- stepping (powdercompact/solver/stepping.py) ---
     M("stepping.max_events_plus_one", "powdercompact/solver/stepping.py",
       "if not result.converged and retry is not None and events_in_row < opt.max_events:",
