@@ -204,27 +204,18 @@ def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
     assert sc.accuracy.choice["estimated_error"] <= 0.3
 
 
-def test_check_says_what_the_accuracy_chose(tmp_path, capsys):
+# What `check` says the shipped calibration picks: 0.3 gives Q4/P0 level 1 (0.237); 0.06 gives
+# level 2 with surface x8 (0.0139 + 0.0417 = 0.0556, 125 s), cheaper than level 3 with surface
+# x4 (0.0531, 248 s).
+@pytest.mark.parametrize("target, told", [
+    ("0.3", "Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: estimated error 0.237"),
+    ("0.06", "Q4/P0, level 2, grading 4, surface x8 (chosen for [accuracy] target 0.06: "
+             "estimated error 0.0556")])
+def test_check_says_what_the_accuracy_chose(tmp_path, capsys, target, told):
     from powdercompact.cli import main
 
     path = tmp_path / "acc.toml"
-    path.write_text('[accuracy]\ntarget = 0.3\n[[load.stage]]\nkind = "uniaxial"\n'
+    path.write_text(f'[accuracy]\ntarget = {target}\n[[load.stage]]\nkind = "uniaxial"\n'
                     'to_Ez = -0.3\n')
     assert main(["check", str(path)]) == 0
-    out = capsys.readouterr().out
-    assert "mesh       Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: " \
-           "estimated error 0.237" in out
-
-
-def test_check_says_when_the_accuracy_chose_a_refined_surface(tmp_path, capsys):
-    """0.06 on the shipped calibration: Q4/P0 level 2 with surface x8 (0.0139 + 0.0417 =
-    0.0556, 125 s), cheaper than level 3 with surface x4 (0.0531, 248 s)."""
-    from powdercompact.cli import main
-
-    path = tmp_path / "acc.toml"
-    path.write_text('[accuracy]\ntarget = 0.06\n[[load.stage]]\nkind = "uniaxial"\n'
-                    'to_Ez = -0.3\n')
-    assert main(["check", str(path)]) == 0
-    out = capsys.readouterr().out
-    assert "mesh       Q4/P0, level 2, grading 4, surface x8 (chosen for [accuracy] target " \
-           "0.06: estimated error 0.0556" in out
+    assert f"mesh       {told}" in capsys.readouterr().out
