@@ -41,26 +41,20 @@ MISSED = [
 ]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name, measure, target, refinement, measured, why", MET,
-                         ids=[f"{m[0]}-{m[1]}-x{m[3]}" for m in MET])
-def test_wobble_target_met(name, measure, target, refinement, measured, why,
-                           tmp_path_factory):
-    w = contact_wobble(example_history(name, tmp_path_factory, refinement))[measure]
-    assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement} "
-                         f"(target {target:.0%}; measured {measured:.2%}; cheaper: {why})")
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "name, measure, target, refinement, measured, why",
-    [pytest.param(*m, marks=pytest.mark.xfail(
+def _wobble_cases():
+    """MET as they stand, MISSED under a strict xfail; the message names the coarser value
+    (met) or what was measured (missed)."""
+    met = [pytest.param(*m[:5], f"cheaper: {m[5]}", id=f"{m[0]}-{m[1]}-x{m[3]}") for m in MET]
+    missed = [pytest.param(*m, id=f"{m[0]}-{m[1]}-x{m[3]}", marks=pytest.mark.xfail(
         strict=True, raises=AssertionError,
         reason=f"{m[0]} {m[1]} wobble target {m[2]:.0%} not met: {m[4]:.2%} at x{m[3]}"))
-     for m in MISSED],
-    ids=[f"{m[0]}-{m[1]}-x{m[3]}" for m in MISSED])
-def test_wobble_target_missed(name, measure, target, refinement, measured, why,
-                              tmp_path_factory):
+        for m in MISSED]
+    return met + missed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, measure, target, refinement, measured, why", _wobble_cases())
+def test_wobble_target(name, measure, target, refinement, measured, why, tmp_path_factory):
     w = contact_wobble(example_history(name, tmp_path_factory, refinement))[measure]
     assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement} "
                          f"(target {target:.0%}; measured {measured:.2%}; {why})")
