@@ -84,6 +84,24 @@ def test_report_numbers_carry_their_error_and_a_verdict_using_it(calibrated, tmp
     assert "| yes | +- 0.19 | cannot tell |" in text
 
 
+def test_a_fresh_run_and_the_same_run_read_back_carry_the_same_estimate(calibrated, tmp_path):
+    """The estimate looks a run up by its scene, so the history a run returns must carry it as
+    its run.json does: without it a fresh `powdercompact paper` had no error column at all,
+    and only a second, reusing call had one. A short level-3 uniaxial run against the test's
+    calibration (1 % on pz): both give 0.01."""
+    from powdercompact.paper.errors import scene_of
+    from powdercompact.studies.runs import RunSpec, run_many
+
+    scene = {"mesh": dict(MESH), "stepping": dict(STEP), "output": {},
+             "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.002}]}}
+    spec = [RunSpec("u", scene)]
+    fresh = run_many(spec, tmp_path, scheduler="serial", progress=False)["u"]
+    again = run_many(spec, tmp_path, scheduler="serial", progress=False)["u"]
+    assert fresh.status == "completed" and again.info.get("reused") is True
+    assert scene_of(fresh) == scene_of(again)
+    assert relative_error(fresh, "pz_sy") == relative_error(again, "pz_sy") == 0.01
+
+
 class _Images(HTMLParser):
     def __init__(self):
         super().__init__()

@@ -208,8 +208,11 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
             extra["message"] = f"interrupted by {error or 'SIGINT'}"
         elif error is not None:
             extra["message"] = str(error) or type(error).__name__
+        # the scene travels with the history as it does in run.json: the paper's error
+        # estimates look a run up by its scene, fresh or read back from disk
         result = History(history.arrays(), np.array(history.stages, dtype=np.int64),
-                         run_info(status, t0, driver, len(history), extra), out)
+                         {**run_info(status, t0, driver, len(history), extra),
+                          "scene": scene_dict}, out)
         if out is not None:
             try:
                 write_info(out, scene_dict, status, t0, driver, extra, increments=len(history))
