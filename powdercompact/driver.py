@@ -181,7 +181,7 @@ class Driver:
         """Converge the cell with the walls at ``positions`` from the committed state.
 
         locate_events: the caller rejects a step in which a node entered a wall deeper than
-        pen_tol (locate_contact_event), so the attempt stops at the first such Newton run.
+        pen_tol (refuse_deep_entry), so the attempt stops at the first such Newton run.
         """
         cell = cell or self.cell
         m = self.model
@@ -203,23 +203,22 @@ class Driver:
         self.pending += counts
         self.counts += counts
 
-    def locate_contact_event(self, res):
-        """Reject a step in which a node went deeper than pen_tol into a wall before being held.
+    def refuse_deep_entry(self, res):
+        """Refuse a converged step in which a node went deeper than pen_tol into a wall before
+        being held (docs/theory.md section 8, "Contact events").
 
-        Sets res.retry_factor to the fraction of the step at which the deepest entering node
-        touched (from its gap at the start of the step), so the stepper lands on the event.
+        res.retry_factor is then the secant estimate of the fraction at which the deepest
+        entering node touched, (g0 + pen_tol/2) / (g0 + depth): the first trial of the regula
+        falsi search that :meth:`trial` runs on it (contact_events.locate_contact).
         """
         if not res.converged or not res.penetration:
             return
         (label, node), pen = max(res.penetration.items(), key=lambda kv: kv[1])
         if pen <= self.pen_tol:
             return
-        wall = self.model.walls[label]
-        X = self.model.mesh.nodes
-        x0 = X[node] + self.cell.u.reshape(-1, X.shape[1])[node]
-        g0 = max(float(wall.gap(x0[None], self.cell.positions[label])[0]), 0.0)
+        g0 = max(self._committed_gap((label, node)), 0.0)
         res.converged = False
-        res.retry_factor = float(np.clip((g0 + 0.5 * self.pen_tol) / (g0 + pen), 0.02, 0.95))
+        res.retry_factor = (g0 + 0.5 * self.pen_tol) / (g0 + pen)
         res.message = f"node {node} entered the {label} wall {pen:.2e} deep: shortening the step"
 
     def commit(self, positions, res):
@@ -332,7 +331,7 @@ class Driver:
 
     def _trial(self, path, start, t, dt):
         res = self.solve_at(self.model.positions(path, start, t + dt), locate_events=True)
-        self.locate_contact_event(res)
+        self.refuse_deep_entry(res)
         if res.converged:
             res.measures = self.measure(res.u, res.f_int, self._all(res.active))
         return res

@@ -81,7 +81,7 @@ def _uniaxial(locate, to_Ez=-0.03):
     model = UnitCellModel(QuarterDisk(level=1), J2(E, NU, SY), walls=("top",))
     driver = Driver(model)
     if not locate:
-        driver.locate_contact_event = lambda res: None
+        driver.refuse_deep_entry = lambda res: None
     rows, deepest = [], []
     commit = driver.commit
 
@@ -121,7 +121,7 @@ def test_without_event_location_the_load_jumps(located):
 
 @pytest.mark.parametrize("depth, refused", [(0.5, False), (1.0, False), (1.5, True), (30.0, True)])
 def test_a_step_is_refused_exactly_when_a_node_entered_deeper_than_pen_tol(depth, refused):
-    """locate_contact_event's rule, at depths in units of pen_tol: a converged step whose
+    """refuse_deep_entry's rule, at depths in units of pen_tol: a converged step whose
     deepest entering node is at most pen_tol deep stands; any deeper is refused with a retry
     fraction in (0, 1) (the regula falsi search then starts from it)."""
     model = UnitCellModel(QuarterDisk(level=1), J2(E, NU, SY), walls=("top",))
@@ -129,10 +129,13 @@ def test_a_step_is_refused_exactly_when_a_node_entered_deeper_than_pen_tol(depth
     node = int(model.walls["top"].candidates[-1])
     res = NewtonResult(True, np.zeros(model.system.n_dofs))
     res.penetration = {("top", node): depth * driver.pen_tol}
-    driver.locate_contact_event(res)
+    driver.refuse_deep_entry(res)
     assert res.converged is (not refused)
     assert (res.retry_factor is not None) is refused
-    if refused:
+    if refused:  # the secant estimate (g0 + pen_tol/2) / (g0 + depth), g0 the committed gap
+        g0 = driver._committed_gap(("top", node))
+        assert res.retry_factor == pytest.approx((g0 + 0.5 * driver.pen_tol)
+                                                 / (g0 + depth * driver.pen_tol), rel=1e-12)
         assert 0.0 < res.retry_factor < 1.0
 
 
