@@ -70,7 +70,8 @@ def test_contact_area_crossing_as_recorded(closed_die):
 
 
 def test_isostatic_minimum_lies_at_ten_percent_strain(isostatic):
-    """Paper 4.3.1: about -Ez = 0.10; bound +-0.03 (issue 5). Met: 0.104."""
+    """Paper 4.3.1: about -Ez = 0.10; bound +-0.03 (issue 5). Met: 0.101 (0.104 before contact
+    events were located on the gap)."""
     assert pz_minimum(isostatic)[1] == pytest.approx(0.10, abs=0.03)
 
 

@@ -77,9 +77,10 @@ def test_compare_reads_numbers_and_flags_a_moved_one():
     assert compare(doc, doc) == []
     q = "isostatic min pz_bar/sigma_y"
     moved = {k: dict(v) for k, v in doc.items()}
-    moved[q]["ours"] = "1.835"  # 1.799 committed: +2 %
-    assert compare(doc, moved) == [f"{q}: 1.835 against 1.799 committed"]
-    moved[q]["ours"] = "1.8"
+    ref = _numbers(doc[q]["ours"])[0][0]  # the committed number (1.798)
+    moved[q]["ours"] = f"{1.02 * ref:.3f}"  # +2 %
+    assert compare(doc, moved) == [f"{q}: {float(moved[q]['ours']):g} against {ref:g} committed"]
+    moved[q]["ours"] = f"{ref:.2f}"  # a rounding to fewer digits, inside the band
     assert compare(doc, moved) == []
     moved[q]["within?"] = "yes"
     assert len(compare(doc, moved)) == 1

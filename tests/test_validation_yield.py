@@ -19,6 +19,7 @@ import pytest
 import powdercompact
 from powdercompact.paper.figures import as_surface
 from powdercompact.paper.report import _corner, _inside, _plateaus
+from powdercompact.paper.reproduce import FULL_LEVEL
 from powdercompact.scene import Scene, load_scene
 from powdercompact.studies.probing import DIRECTIONS, probe_specs, yield_surface
 from powdercompact.studies.runs import run_many
@@ -146,22 +147,31 @@ def test_every_precompact_surface_lies_inside_gurson(tmp_path, kind, density):
     assert gurson["within"] is True, gurson["ours"]
 
 
+# At level 2 the isostatic 0.9 precompact shows no fan: the five probes nearest the loading
+# direction (psi = 1 to 1.35 pi) yield 14.4-16.2 % of |loading point| beyond it (the 0.002
+# offset's hardening, as at density 0.7), on the tree before contact events were located on
+# the gap (a6a1352) as today (yield points within 0.1 %).
+# The verdict is therefore taken where docs/validation.md reports it: the full run's mesh.
 @pytest.mark.slow
-@pytest.mark.parametrize("kind", [
-    "isostatic",
-    pytest.param("closed_die", marks=pytest.mark.xfail(
-        raises=AssertionError,
-        reason="at level 3 only the psi = 1.5 pi probe of a closed-die precompact yields within "
-               "5 % of the loading point: no fan of normals there (docs/validation.md)")),
-])
-@pytest.mark.parametrize("density", [0.8, 0.9])
+@pytest.mark.parametrize("kind", ["isostatic", "closed_die"])
+@pytest.mark.parametrize("density", [
+    pytest.param(0.7, marks=pytest.mark.xfail(
+        strict=True, raises=AssertionError,
+        reason="no fan at density 0.7 (full run, level 3): the 0.002 offset carries the "
+               "probes beyond the loading point (docs/validation.md, the corner)")),
+    0.8, 0.9])
 def test_precompact_surface_has_a_corner_at_the_loading_point(tmp_path, kind, density):
-    assert _corner(_surface(tmp_path, kind, density))["within"] is True
+    """Paper 4.4: a corner at the loading point of every precompact, judged by the report's
+    check (a fan of >= 10 deg within 5 % of the loading point) at the full run's mesh level;
+    met at 0.8 and 0.9 (isostatic 44 deg, closed die 11 deg), not at 0.7."""
+    surf = _surface(tmp_path, kind, density, level=FULL_LEVEL)
+    row = _corner(surf)
+    assert row["within"] is True, row["ours"]
 
 
-def _surface(tmp_path, kind, density):
+def _surface(tmp_path, kind, density, level=2):
     base = load_scene(SCENES / "isostatic.toml").to_dict()
-    base["mesh"]["level"] = 2
+    base["mesh"]["level"] = level
     base["output"] = {}
     histories = run_many(probe_specs(base, kind, density), tmp_path, progress=False)
     ys = yield_surface(histories, kind, density, method="offset", offset=0.002)
