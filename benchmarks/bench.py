@@ -75,7 +75,23 @@ def extract_baseline(rev: str, dest: Path) -> Tree:
         raise SystemExit(f"bench: cannot extract the baseline {rev} from git: "
                          f"{archive.stderr.decode().strip()}")
     subprocess.run(["tar", "-x", "-C", str(dest)], input=archive.stdout, check=True)
+    _entry_points(dest)
     return Tree("base", dest)
+
+
+def _entry_points(src: Path) -> None:
+    """Put the tree's own entry points on its PYTHONPATH (a dist-info directory, which
+    importlib.metadata finds there): the installed package declares today's plugin groups, and
+    v0.1.0's comparators are in another (``powdercompact.models``), so without this its report
+    fails for want of Gurson's and Fleck's models."""
+    project = tomllib.loads((src / "pyproject.toml").read_text())["project"]
+    info = src / "powdercompact_baseline.dist-info"
+    info.mkdir(exist_ok=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: powdercompact-baseline\n"
+                                   f"Version: {project.get('version', '0')}\n")
+    (info / "entry_points.txt").write_text("".join(
+        f"[{group}]\n" + "".join(f"{k} = {v}\n" for k, v in eps.items()) + "\n"
+        for group, eps in project.get("entry-points", {}).items()))
 
 
 def timed(cmd, tree: Tree, cwd: Path) -> tuple[float, float, bool]:

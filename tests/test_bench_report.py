@@ -1,6 +1,7 @@
 """benchmarks/bench.py reads the verdicts of a paper report by its header, so a report whose
 table grows columns (error estimates, the full run's values) is still read, and a report with
-no such table reads as nothing (which the benchmark then counts as not met)."""
+no such table reads as nothing (which the benchmark then counts as not met); the baseline tree
+carries its own plugin entry points."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-from bench import paper_verdicts  # noqa: E402
+from bench import _entry_points, paper_verdicts  # noqa: E402
 
 OLD = """| quantity | paper (section) | ours | difference | bound | within? |
 |---|---|---|---|---|---|
@@ -44,3 +45,20 @@ def test_a_report_without_the_table_reads_as_nothing(tmp_path):
     report.write_text("# Report\n\n| a | b |\n|---|---|\n| yes | no |\n")
     assert paper_verdicts(report) == {}
     assert paper_verdicts(tmp_path / "missing.md") == {}
+
+
+def test_the_baseline_finds_its_own_plugin_group(tmp_path):
+    """v0.1.0 declares its comparators in the group ``powdercompact.models``, which the
+    installed package no longer has: a tree on PYTHONPATH gets its own entry points (the
+    baseline's quick paper failed for want of Gurson's model without them)."""
+    import subprocess
+
+    (tmp_path / "pyproject.toml").write_text(
+        '[project]\nname = "x"\nversion = "0.1.0"\n'
+        '[project.entry-points."powdercompact.models"]\ngurson = "json:JSONDecoder"\n')
+    _entry_points(tmp_path)
+    code = ("from importlib.metadata import entry_points; "
+            "print([e.value for e in entry_points(group='powdercompact.models')])")
+    out = subprocess.run([sys.executable, "-c", code], env={"PYTHONPATH": str(tmp_path)},
+                         capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "['json:JSONDecoder']"
