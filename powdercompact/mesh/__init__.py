@@ -6,6 +6,7 @@ from powdercompact.mesh.base import Mesh, MeshError
 from powdercompact.mesh.box import Box
 from powdercompact.mesh.meshio_io import MeshFile, read_mesh, to_meshio, write_mesh
 from powdercompact.mesh.octant import ShellOctant, SphereOctant
+from powdercompact.mesh.octant_layer import SurfaceLayerOctant
 from powdercompact.mesh.quarter_disk import QuarterDisk
 from powdercompact.mesh.rectangle import Rectangle
 from powdercompact.mesh.solid import SolidMesh, SolidMeshFile
@@ -24,6 +25,7 @@ __all__ = [
     "SolidMeshFile",
     "SphereOctant",
     "SurfaceLayerDisk",
+    "SurfaceLayerOctant",
     "read_mesh",
     "to_meshio",
     "write_mesh",

@@ -45,6 +45,15 @@ def core_map(a, b, c, corners=CORE) -> np.ndarray:
     return out
 
 
+def patch_map(patch: int, s, t, w, R0) -> np.ndarray:
+    """Points (..., 3) of patch 0, 1 or 2 at graded side parameters (s, t) and w: the straight
+    line from the core face (w = 0) to the sphere (w = 1), X = (1 - w) core + w R0 direction."""
+    c = tuple(R0 * v for v in CORE)
+    one = np.ones_like(s)
+    inner = (core_map(one, s, t, c), core_map(s, one, t, c), core_map(s, t, one, c))[patch]
+    return (1.0 - w)[..., None] * inner + (w * R0)[..., None] * patch_directions(patch, s, t)
+
+
 def _right_handed(X: np.ndarray) -> np.ndarray:
     """The grid itself or with its first two axes swapped, whichever makes (i, j, k) a
     right-handed frame (checked at the first cell)."""
@@ -61,19 +70,37 @@ def grid_params(n: int, element: str) -> np.ndarray:
 FOCUS = ("poles", "contacts")  # where the surface cells are finest (SphereOctant's focus)
 
 
-def _st(n, element, grading, focus="poles"):
-    """Graded patch parameters: fine at 0 (the pole), or for focus "contacts" fine at both
-    ends, each half graded as a whole side of n / 2 cells (n is even)."""
-    p = grid_params(n, element)
+def graded(p, grading, focus="poles"):
+    """The patch side's grading map of uniform parameters p in [0, 1]: fine at 0 (the pole),
+    or for focus "contacts" fine at both ends, each half graded as a whole side."""
+    p = np.asarray(p, dtype=np.float64)
     if focus == "poles":
         return stretch(p, np.log(grading))
     half = 0.5 * stretch(2.0 * np.minimum(p, 1.0 - p), np.log(grading))
     return np.where(p <= 0.5, half, 1.0 - half)
 
 
+def _st(n, element, grading, focus="poles"):
+    """Graded patch parameters of n cells (n even for focus "contacts")."""
+    return graded(grid_params(n, element), grading, focus)
+
+
 def _symmetry_sets(nodes, R0, tol):
     """Node sets of the symmetry planes and of the sphere of radius R0 (if R0 is given)."""
     sets = {f"{a}0": np.flatnonzero(np.abs(nodes[:, k]) <= tol) for k, a in enumerate("xyz")}
+    return sets
+
+
+def octant_node_sets(nodes, R0) -> dict:
+    """The octant's node sets: the symmetry planes "x0", "y0", "z0", the sphere "surface" and
+    the three poles "pole_x", "pole_y", "pole_z"."""
+    tol = 1e-9 * R0
+    sets = _symmetry_sets(nodes, R0, tol)
+    sets["surface"] = np.flatnonzero(np.abs(np.linalg.norm(nodes, axis=1) - R0) <= tol)
+    for k, a in enumerate("xyz"):
+        pole = np.zeros(3)
+        pole[k] = R0
+        sets[f"pole_{a}"] = np.flatnonzero(np.linalg.norm(nodes - pole, axis=1) <= tol)
     return sets
 
 
@@ -105,30 +132,22 @@ class SphereOctant(SolidMesh):
         graded_sizes(self, R0, level, grading, radial_grading, N0, M0)
         super().__init__(element)
 
-    def _grids(self):
-        """Grids (Ni, Nj, Nk, 3) of the core and of the three patches."""
+    def _grids(self, w_top=1.0):
+        """Grids (Ni, Nj, Nk, 3) of the core and of the three patches, the patches from the
+        core (w = 0) to w = ``w_top`` of the way to the surface."""
         u = _st(self.n, self.element, self.grading, self.focus)
         w = 1.0 - stretch(1.0 - grid_params(self.m, self.element), np.log(self.radial_grading))
+        w = w if w_top == 1.0 else w_top * w
         c = tuple(self.R0 * v for v in CORE)
         core = core_map(*np.meshgrid(u, u, u, indexing="ij"), corners=c)
         s, t, ww = np.meshgrid(u, u, w, indexing="ij")
-        one = np.ones_like(s)
-        inner = [core_map(one, s, t, c), core_map(s, one, t, c), core_map(s, t, one, c)]
-        patches = [(1.0 - ww)[..., None] * inner[p] + (ww * self.R0)[..., None]
-                   * patch_directions(p, s, t) for p in range(3)]
+        patches = [patch_map(p, s, t, ww, self.R0) for p in range(3)]
         return [_right_handed(core)] + [_right_handed(X) for X in patches]
 
     def _build(self):
         parts = [hex_grid_mesh(X, self.element) for X in self._grids()]
         nodes, cells, _ = merge_patches(parts, 1e-9 * self.R0)
-        tol = 1e-9 * self.R0
-        sets = _symmetry_sets(nodes, self.R0, tol)
-        sets["surface"] = np.flatnonzero(np.abs(np.linalg.norm(nodes, axis=1) - self.R0) <= tol)
-        for k, a in enumerate("xyz"):
-            pole = np.zeros(3)
-            pole[k] = self.R0
-            sets[f"pole_{a}"] = np.flatnonzero(np.linalg.norm(nodes - pole, axis=1) <= tol)
-        return nodes, cells, sets, None
+        return nodes, cells, octant_node_sets(nodes, self.R0), None
 
 
 class ShellOctant(SolidMesh):

@@ -10,6 +10,7 @@ from powdercompact.cubicmodel import CubicCellModel, LatticeCellModel
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
 from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, SphereOctant, read_mesh
+from powdercompact.mesh.octant_layer import SurfaceLayerOctant
 from powdercompact.mesh.surface_layer import SurfaceLayerDisk
 from powdercompact.model import UnitCellModel
 from powdercompact.solver.newton import NewtonOptions
@@ -34,6 +35,9 @@ def build_mesh(scene):
                                     surface_refinement=m.surface_refinement)
         return QuarterDisk(g.radius, m.level, m.element, m.grading)
     if g.kind == "sphere3d":
+        if m.surface_refinement > 1:
+            return SurfaceLayerOctant(g.radius, m.level, m.element, m.grading, focus=m.focus,
+                                      surface_refinement=m.surface_refinement)
         return SphereOctant(g.radius, m.level, m.element, m.grading, focus=m.focus)
     if g.kind == "rectangle":
         return _rectangle_mesh(g, m)

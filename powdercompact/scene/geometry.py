@@ -9,6 +9,7 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from powdercompact.elements.pressure import MIXED_PAIRS as ELEMENT_PRESSURE
 from powdercompact.elements.pressure import SOLID_MIXED_PAIRS
+from powdercompact.mesh.octant_layer import REFINEMENTS as OCTANT_REFINEMENTS
 from powdercompact.mesh.surface_layer import REFINEMENTS
 from powdercompact.scene.base import _Table
 
@@ -20,7 +21,8 @@ SOLID_ELEMENTS = tuple(SOLID_MIXED_PAIRS)
 # The [mesh] keys each built-in geometry uses; a mesh file brings its own nodes.
 MESH_KEYS_USED = {"sphere": ("level", "grading", "surface_refinement"),
                   "cylinder": ("level", "grading", "surface_refinement"),
-                  "rectangle": ("nx", "ny"), "mesh": (), "sphere3d": ("level", "grading", "focus")}
+                  "rectangle": ("nx", "ny"), "mesh": (),
+                  "sphere3d": ("level", "grading", "surface_refinement", "focus")}
 # the geometry-specific keys
 MESH_KEYS = ("level", "grading", "surface_refinement", "nx", "ny", "focus")
 
@@ -113,6 +115,16 @@ class MeshSpec(_Table):
                              f"{', '.join(map(str, REFINEMENTS))} (surface cells per cell of "
                              "the level's quarter disk, one 1-to-2 transition row each doubling)")
         return value
+
+    def octant_problems(self) -> list[str]:
+        """The octant takes fewer surface refinements than the quarter disk (each doubling
+        costs it three sheets and 4x the surface cells; mesh/octant_layer.py)."""
+        if self.surface_refinement in OCTANT_REFINEMENTS:
+            return []
+        return [f"[mesh] surface_refinement: {self.surface_refinement} is not a surface "
+                f'refinement of kind = "sphere3d"; allowed: '
+                f"{', '.join(map(str, OCTANT_REFINEMENTS))} (surface cells a patch side per "
+                "cell of the level's octant)"]
 
     @model_validator(mode="after")
     def _pair(self) -> MeshSpec:

@@ -111,6 +111,8 @@ class Scene(_Table):
         if solid and not hexa:
             return [f'[mesh] element: kind = "sphere3d" is meshed with hexahedra; allowed: '
                     f'{", ".join(SOLID_ELEMENTS)} (got {self.mesh.element!r})']
+        if solid and hexa:
+            return self.mesh.octant_problems()
         if hexa and not solid:
             return [f'[mesh] element: {self.mesh.element!r} is a hexahedron, for kind = '
                     f'"sphere3d" (kind is "{self.geometry.kind}"); allowed: Q4, Q8, Q9, T3, T6']
