@@ -42,30 +42,43 @@ def deviations(cubic, axi):
             "a": at(cubic, "a_R0", EZ) / at(axi, "a_R0", EZ) - 1.0}
 
 
-# Measured (this test, 2026-12-16, after main's contact-event location): the deviations at
-# -Ez = 0.05 ... 0.30 are pz -7.4 +4.3 -6.5 -7.4 -1.6 +0.2 %, Sz -8.0 +10.1 -0.6 -0.2 +5.9
-# +6.0 %, a -0.2 +3.1 +2.8 +3.5 +3.4 +2.8 %: the node-by-node growth of the contact (a step in
-# Sz of up to 60 % when a node touches, docs/theory.md section 9) at 8 cells along the meridian,
-# in both cells at different strains. One level finer in both (the octant at level 2, 2048
-# cells, 6744 unknowns: 540 s CPU to Ez = -0.3 with the supernodal Cholesky and the compiled 3D
-# kernels, docs/performance.md "The 3D cell"; measured on 21f5177) the deviations are pz +3.9
-# +4.5 -4.0 +2.4 -7.9 -4.1 %, Sz +7.6 +5.7 -1.2 +4.4 -7.2 -1.6 %, a +1.4 +0.6 +1.4 +1.0 +0.4
-# +1.2 %: a is within 2 % there, pz and Sz are not. Against the axisymmetric cell with its own
-# saw-tooth reduced (level 2, [mesh] surface_refinement = 4) the octant at level 2 gives pz
-# -9.4 ... +6.2 %, Sz -6.2 ... +1.2 %, a -3.0 ... +1.9 %: the octant's own saw-tooth (its
-# surface cells at the pole are 8 along the meridian at level 2) is now the larger one. 2 %
-# needs the octant refined towards the pole contact (surface cells about 4x finer, as the
-# axisymmetric surface_refinement = 4) or level 3 (16384 cells, about 50 000 unknowns: about
-# 8x the level-2 cost per iteration, 1-2 hours of CPU here). The test stays at level 1 (80 s).
+# Measured (2026-12-17, on af106ac with the refined octant; docs/theory.md section 11,
+# "Consistency", has the table). Deviations at -Ez = 0.05 ... 0.30, "level L x K" being [mesh]
+# level = L, surface_refinement = K (2^(L+1) K cells from the pole to 45 degrees in both cells):
+# - this test, level 1 x 2 in both (octant 992 cells, 198 s CPU, 1392 factorisations): pz +4.7
+#   +6.4 -2.8 +4.2 -7.1 -5.6 %, Sz +8.1 +5.6 -0.3 +4.6 -7.2 -1.5 %, a +1.3 -0.3 +1.2 +0.2 +0.0
+#   +2.1 %. a is close because both cells find the contact edge between the same meridian
+#   nodes (same angles to 3e-14 degrees); pz and Sz differ by the force's node-by-node
+#   saw-tooth (docs/theory.md section 9), ring by ring in the quarter disk, node by node over
+#   the patch in the octant.
+# - before the refined octant (2026-12-16): level 1 / level 1 pz up to 7.4 %, Sz 10.1 %, a 3.5 %;
+#   level 2 / level 2 (540 s CPU) pz 7.9 %, Sz 7.6 %, a 1.4 %.
+# - the octant at level 1 x 2 against the quarter disk at level 2 x 8 (64 cells): pz -11.1 ...
+#   +9.0 %, Sz -6.2 ... +2.3 %, a -3.1 ... +2.8 %: the octant's own saw-tooth.
+# - the quarter disk against itself: level 1 x 8 and level 2 x 4 (32 cells) against level 2 x 8
+#   differ by up to 2.8 % in pz and 1.8 % in Sz, so 2 % between the cells needs both at 32-64
+#   cells from the pole to 45 degrees: the octant at level 1 x 8 (14752 cells) or level 2 x 4
+#   (16000).
+# - the octant at level 1 x 4 (3744 cells, 16 cells; run to -Ez = 0.06 only: 2445
+#   factorisations, 29 min CPU, against 795 for level 1 x 2 to that strain): at -Ez = 0.05 Sz
+#   +1.8 %, pz +3.3 %, a -0.7 % against level 2 x 8 (level 1 x 2: -6.2, -11.1, +2.8 %), Sz
+#   +2.8 %, pz +1.2 %, a +0.5 % against the quarter disk's level 1 x 4 (Sz +7.2 %, pz +7.3 % at
+#   0.04, where the quarter disk's own force tooth at 16 cells is -6.7 %): the force's
+#   deviation shrinks with the surface refinement.
+# 2 % is therefore not met at the meshes this machine affords (every node arriving on the wall is
+# a contact event, and in 3D those grow as the square of the refinement).
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="not met at affordable meshes: pz 7.4 %, Sz 10.1 %, "
-                                       "a 3.5 % at level 1 (see the comment above)")
+@pytest.mark.xfail(strict=True, reason="not met at affordable meshes: pz 7.1 %, Sz 8.1 %, "
+                                       "a 2.1 % at level 1 x 2 (see the comment above)")
 def test_uniaxial_cubic_cell_matches_the_axisymmetric_cell():
-    """H8/P0 octant at level 1 (256 cells; the meridian from the pole to the equator crossed
-    by 8 cells) against the Q4/P0 quarter disk at level 1 (8 cells along its arc): pz, Sz and
-    a within 2 % at -Ez = 0.05, 0.10, ..., 0.30 (the issue's bound)."""
-    cubic = uniaxial({"kind": "sphere3d"}, {"element": "H8", "level": 1})
-    axi = uniaxial({"kind": "sphere"}, {"element": "Q4", "level": 1})
+    """H8/P0 octant at level 1 with surface_refinement 2 (992 cells; 8 cells along the
+    meridian from the pole to 45 degrees) against the Q4/P0 quarter disk at level 1 with
+    surface_refinement 2 (8 cells from the pole to 45 degrees, its arc nodes at the same angles
+    as the octant's meridian nodes): pz, Sz and a within 2 % at -Ez = 0.05, 0.10, ..., 0.30
+    (the issue's bound)."""
+    cubic = uniaxial({"kind": "sphere3d"}, {"element": "H8", "level": 1,
+                                            "surface_refinement": 2})
+    axi = uniaxial({"kind": "sphere"}, {"element": "Q4", "level": 1, "surface_refinement": 2})
     dev = deviations(cubic, axi)
     for key, d in dev.items():
         print(key, " ".join(f"{x:+.4f}" for x in d))
