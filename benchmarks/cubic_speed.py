@@ -2,20 +2,22 @@
 is within 3 % of the converged value, in at most 10 minutes (whole process).
 
 Runs the octant (H8/P0, uniaxial with free lateral walls, J2 with E/sigma_y = 1000, nu = 0.3)
-at each ``--levels`` in its own process, one after the other, and prints per level: the
+at each mesh of ``--levels`` in its own process, one after the other, and prints per mesh: the
 whole-process CPU time (user + system of the child) and wall time, the counters, and pz, Sz,
-a at Ez = -0.3. The converged pz is estimated two ways:
+a at Ez = -0.3. A mesh is a level ``L`` or ``L:sK``, level L with ``[mesh] surface_refinement
+= K`` (mesh/octant_layer.py). The converged pz is estimated two ways:
 
-- Richardson over the three finest levels (the octant's cell size halves per level), when
-  their differences shrink monotonically (order p = log2(d1 / d2));
-- the axisymmetric cell's extrapolated value REFERENCE_PZ: uniaxial compression with free
-  lateral walls is the same problem in both cells (docs/theory.md section 11), and the
-  axisymmetric cell's convergence study (docs/accuracy.md, "Uniaxial": Q4/P0 and Q9/P1 up to
-  level 4, pz_sy@Ez=-0.3) gives 1.539 with a band of 2.28 %.
+- Richardson over the three finest unrefined levels (the octant's cell size halves per level),
+  when their differences shrink monotonically (order p = log2(d1 / d2));
+- the axisymmetric cell's extrapolated value (the reference of pz_sy@Ez=-0.3 in
+  powdercompact/data/accuracy_calibration.json, read by ``reference()``): uniaxial compression
+  with free lateral walls is the same problem in both cells (docs/theory.md section 11), and
+  the axisymmetric cell's convergence study (docs/accuracy.md, "Uniaxial") gives it with its
+  band.
 
-Then it names the coarsest level within 3 % of each estimate and its times against 600 s.
+Then it names the coarsest mesh within 3 % of each estimate and its times against 600 s.
 
-    python benchmarks/cubic_speed.py --levels 0 1 2 [--json out.json]
+    python benchmarks/cubic_speed.py --levels 0 1 2 1:s2 [--json out.json]
 """
 
 from __future__ import annotations
@@ -35,13 +37,14 @@ import numpy as np
 EZ = -0.3
 TOL = 0.03  # the issue's bound on pz
 LIMIT_S = 600.0  # ten minutes
-REFERENCE_PZ = 1.539  # docs/accuracy.md: the axisymmetric cell's extrapolated pz_sy@Ez=-0.3
-REFERENCE_BAND = 0.0228
+CALIBRATION = Path(__file__).parents[1] / "powdercompact" / "data" / "accuracy_calibration.json"
+QUANTITY = "pz_sy@Ez=-0.3"
 SCENE = """[geometry]
 kind = "sphere3d"
 [mesh]
 element = "H8"
 level = {level}
+surface_refinement = {refinement}
 [material]
 model = "j2"
 E = 1000.0
@@ -53,11 +56,29 @@ to_Ez = {ez}
 """
 
 
-def run_level(level: int, ez: float = EZ) -> dict:
-    """One level in a fresh process (``powdercompact run``): times, counters, end values."""
+def reference() -> dict:
+    """The axisymmetric cell's extrapolated pz_sy@Ez=-0.3 with its relative band and series
+    (the uniaxial calibration of docs/accuracy.md)."""
+    ref = json.loads(CALIBRATION.read_text())["paths"]["uniaxial"]["reference"][QUANTITY]
+    return {"value": ref["extrapolated"], "band": ref["relative_uncertainty"],
+            "source": f"{CALIBRATION.name}, uniaxial {QUANTITY}, series {ref['series']}"}
+
+
+def parse_mesh(token: str) -> tuple[int, int]:
+    """(level, surface refinement) of a mesh token ``L`` or ``L:sK``."""
+    level, _, refinement = str(token).partition(":s")
+    return int(level), int(refinement or 1)
+
+
+def mesh_name(level: int, refinement: int = 1) -> str:
+    return f"{level}" + (f":s{refinement}" if refinement > 1 else "")
+
+
+def run_level(level: int, ez: float = EZ, refinement: int = 1) -> dict:
+    """One mesh in a fresh process (``powdercompact run``): times, counters, end values."""
     with tempfile.TemporaryDirectory() as tmp:
         scene = Path(tmp) / "scene.toml"
-        scene.write_text(SCENE.format(level=level, ez=ez))
+        scene.write_text(SCENE.format(level=level, ez=ez, refinement=refinement))
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-c", "from powdercompact.cli import main; "
@@ -73,7 +94,9 @@ def run_level(level: int, ez: float = EZ) -> dict:
     ok = proc.returncode == 0 and run.get("status") == "completed"
     end = {k: float(np.interp(-ez, -np.asarray(h["Ez"]), np.asarray(h[k])))
            for k in ("pz_sy", "Sz_sy", "a_R0")} if ok else {}
-    return {"level": level, "completed": ok, "cpu_s": round(cpu, 1), "wall_s": round(wall, 1),
+    return {"level": level, "surface_refinement": refinement,
+            "mesh": mesh_name(level, refinement), "completed": ok, "cpu_s": round(cpu, 1),
+            "wall_s": round(wall, 1),
             "counters": {k: v for k, v in run.get("counters", {}).items()
                          if k != "uncommitted"}, **end}
 
@@ -90,10 +113,10 @@ def richardson(values) -> dict:
 
 
 def verdict(rows, reference) -> dict | None:
-    """The coarsest completed level whose pz is within TOL of ``reference``."""
-    for r in rows:
+    """The cheapest (least CPU) completed mesh whose pz is within TOL of ``reference``."""
+    for r in sorted(rows, key=lambda r: r["cpu_s"]):
         if r["completed"] and abs(r["pz_sy"] / reference - 1.0) <= TOL:
-            return {"level": r["level"], "pz_sy": r["pz_sy"],
+            return {"mesh": r["mesh"], "pz_sy": r["pz_sy"],
                     "deviation": r["pz_sy"] / reference - 1.0, "cpu_s": r["cpu_s"],
                     "wall_s": r["wall_s"], "within_10_min_cpu": r["cpu_s"] <= LIMIT_S,
                     "within_10_min_wall": r["wall_s"] <= LIMIT_S}
@@ -102,31 +125,32 @@ def verdict(rows, reference) -> dict | None:
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--levels", nargs="+", default=["0", "1", "2"],
+                    help="meshes: a level L, or L:sK for surface_refinement K")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
+    ref = reference()
     rows = []
-    for level in args.levels:
-        rows.append(run_level(level))
+    for token in args.levels:
+        level, refinement = parse_mesh(token)
+        rows.append(run_level(level, refinement=refinement))
         print(json.dumps(rows[-1]), flush=True)
-    done = [r for r in rows if r["completed"]]
+    done = [r for r in rows if r["completed"] and r["surface_refinement"] == 1]
     rich = richardson([r["pz_sy"] for r in done]) if len(done) >= 3 else \
-        {"value": None, "why": "fewer than three completed levels"}
-    out = {"rows": rows, "richardson": rich,
-           "reference": {"value": REFERENCE_PZ, "band": REFERENCE_BAND,
-                         "source": "docs/accuracy.md, axisymmetric pz_sy@Ez=-0.3"},
-           "against_reference": verdict(rows, REFERENCE_PZ),
+        {"value": None, "why": "fewer than three completed unrefined levels"}
+    out = {"rows": rows, "richardson": rich, "reference": ref,
+           "against_reference": verdict(rows, ref["value"]),
            "against_richardson": verdict(rows, rich["value"]) if rich["value"] else None}
     print(f"\n3D simple cubic, uniaxial to Ez = {EZ}: pz/sigma_y at Ez = {EZ}")
-    print(f"{'level':>5s} {'cpu s':>8s} {'wall s':>8s} {'factorisations':>15s} {'pz':>8s} "
-          f"{'vs 1.539':>9s}")
+    print(f"{'mesh':>5s} {'cpu s':>8s} {'wall s':>8s} {'factorisations':>15s} {'pz':>8s} "
+          f"{'vs ' + format(ref['value'], '.4f'):>10s}")
     for r in rows:
         if r["completed"]:
-            print(f"{r['level']:5d} {r['cpu_s']:8.1f} {r['wall_s']:8.1f} "
+            print(f"{r['mesh']:>5s} {r['cpu_s']:8.1f} {r['wall_s']:8.1f} "
                   f"{r['counters'].get('factorisations', 0):15d} {r['pz_sy']:8.4f} "
-                  f"{r['pz_sy'] / REFERENCE_PZ - 1:+9.2%}")
+                  f"{r['pz_sy'] / ref['value'] - 1:+10.2%}")
         else:
-            print(f"{r['level']:5d} did not complete")
+            print(f"{r['mesh']:>5s} did not complete")
     print("Richardson:", rich)
     print("within 3 % of the axisymmetric reference:", out["against_reference"])
     print("within 3 % of the Richardson estimate:", out["against_richardson"])
