@@ -11,6 +11,7 @@ from scipy.spatial import cKDTree
 from powdercompact.elements import get_family
 from powdercompact.mesh import SphereOctant, SurfaceLayerOctant, read_mesh, write_mesh
 from powdercompact.mesh.solid import boundary_faces
+from powdercompact.runner import run_scene
 from powdercompact.runner.build import build_mesh
 from powdercompact.scene import Scene, SceneError
 
@@ -114,3 +115,27 @@ def test_scene_surface_refinement_of_the_octant():
     with pytest.raises(SceneError, match=r'surface_refinement: 16 is not a surface refinement '
                                          r'of kind = "sphere3d"; allowed: 1, 2, 4, 8'):
         _scene({"level": 0, "surface_refinement": 16})
+
+
+def _uniaxial(mesh):
+    scene = Scene.model_validate({
+        "geometry": {"kind": "sphere3d"}, "mesh": mesh,
+        "material": {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0},
+        "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.01}]}})
+    run = run_scene(scene)
+    assert run.status == "completed"
+    return {k: run.columns[k][-1] for k in ("a_R0", "Sz_sy")}
+
+
+def test_the_surface_layer_brings_the_contact_to_the_finer_levels():
+    """Uniaxial to Ez = -0.01 (J2, E/sigma_y = 1000): level 0 x 2 has level 1's surface nodes
+    over level 0's interior, and its contact follows the surface. Measured (2026-12-17): a/R0
+    0.1363 (level 0 x 2), 0.1360 (level 1), 0.1566 (level 0); Sz/sigma_y 0.0645, 0.0636,
+    0.0453. Asserted: level 0 x 2 within 1 % (a) and 3 % (Sz) of level 1, level 0 more than
+    10 % from it in both."""
+    fine, refined, coarse = (_uniaxial(m) for m in ({"level": 1},
+                                                   {"level": 0, "surface_refinement": 2},
+                                                   {"level": 0}))
+    for key, tol in (("a_R0", 0.01), ("Sz_sy", 0.03)):
+        assert abs(refined[key] / fine[key] - 1.0) <= tol, (key, refined, fine)
+        assert abs(coarse[key] / fine[key] - 1.0) > 0.10, (key, coarse, fine)
