@@ -40,17 +40,16 @@ SHEET_THICKNESS = 0.75  # of the coarse edge at the pole, per sheet
 _FLIP = [4, 5, 6, 7, 0, 1, 2, 3]  # a hexahedron with its bottom and top faces swapped
 
 
-def _extrude(quads, cuts, lo_axis: int) -> np.ndarray:
-    """Hexahedra (cell, 8, 3) in (s, t, w) from quadrilaterals (q, 4, 2) in (a, w), a the side
-    parameter ``1 - lo_axis`` (0: s, 1: t), extruded over the intervals of ``cuts`` along the
-    other side parameter: bottom face at the lower cut, top face at the upper one."""
+def _extrude(quads, cuts, axis: int) -> np.ndarray:
+    """Hexahedra (cell, 8, 3) in (s, t, w): quadrilaterals (q, 4, 2) in (a, w), a the side
+    parameter other than ``axis`` (0: s, 1: t), extruded along ``axis`` over the intervals of
+    ``cuts``, the bottom face at the lower cut and the top face at the upper one."""
     q, k = len(quads), len(cuts) - 1
     out = np.empty((q, k, 8, 3))
-    along = 1 - lo_axis
     for face, c in ((slice(0, 4), cuts[:-1]), (slice(4, 8), cuts[1:])):
-        out[:, :, face, along] = quads[:, None, :, 0]
+        out[:, :, face, 1 - axis] = quads[:, None, :, 0]
         out[:, :, face, 2] = quads[:, None, :, 1]
-        out[:, :, face, lo_axis] = c[None, :, None]
+        out[:, :, face, axis] = c[None, :, None]
     return out.reshape(-1, 8, 3)
 
 
@@ -59,11 +58,11 @@ def sheet_cells(halve, ns: int, nt: int, w0: float, tau: float) -> np.ndarray:
     (uniform parameters) from w0 to w0 + tau: the 1-to-2 template along s (``halve = "s"``:
     ns coarse edges to 2 ns, extruded along t), along t, or a plain row (None)."""
     if halve == "s":
-        return _extrude(row_cells(ns, w0, tau), grid_params(nt, "H8"), lo_axis=1)
+        return _extrude(row_cells(ns, w0, tau), grid_params(nt, "H8"), axis=1)
     if halve == "t":
-        return _extrude(row_cells(nt, w0, tau), grid_params(ns, "H8"), lo_axis=0)
+        return _extrude(row_cells(nt, w0, tau), grid_params(ns, "H8"), axis=0)
     quads = grid_cells(grid_params(ns, "H8"), np.array([w0, w0 + tau]))  # (s, w) x one row
-    return _extrude(quads, grid_params(nt, "H8"), lo_axis=1)
+    return _extrude(quads, grid_params(nt, "H8"), axis=1)
 
 
 class SurfaceLayerOctant(SphereOctant):
