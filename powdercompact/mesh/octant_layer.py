@@ -30,7 +30,7 @@ from powdercompact.mesh.octant import (
 )
 from powdercompact.mesh.quarter_disk import merge_patches
 from powdercompact.mesh.solid import hex_grid_mesh
-from powdercompact.mesh.surface_layer import MAX_BAND, grid_cells, row_cells
+from powdercompact.mesh.surface_layer import MAX_BAND, grid_cells, layer_options, row_cells
 
 REFINEMENTS = (1, 2, 4, 8)  # allowed surface refinements of the octant (one doubling each)
 SURFACE_ROWS = 1  # regular rows at the finest spacing (each costs 3 (n r)^2 cells)
@@ -81,12 +81,8 @@ class SurfaceLayerOctant(SphereOctant):
 
     def __init__(self, R0=1.0, level=0, element="H8", grading=3.0, radial_grading=1.5,
                  focus="poles", surface_refinement=2, surface_rows=SURFACE_ROWS):
-        if surface_refinement not in REFINEMENTS:
-            raise ValueError(f"surface_refinement must be one of {REFINEMENTS} for the octant, "
-                             f"got {surface_refinement!r}")
-        if int(surface_rows) != surface_rows or surface_rows < 1:
-            raise ValueError(f"surface_rows must be an integer >= 1, got {surface_rows!r}")
-        self.surface_refinement, self.surface_rows = int(surface_refinement), int(surface_rows)
+        self.surface_refinement, self.surface_rows = layer_options(
+            surface_refinement, surface_rows, REFINEMENTS, " for the octant")
         super().__init__(R0, level, element, grading, radial_grading, focus)
 
     @property

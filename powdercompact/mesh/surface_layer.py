@@ -86,6 +86,17 @@ def quad_points(P, quadratic: bool) -> np.ndarray:
     return np.concatenate([P, mids, P.mean(axis=1, keepdims=True)], axis=1)
 
 
+def layer_options(surface_refinement, surface_rows, allowed, where="") -> tuple[int, int]:
+    """(surface_refinement, surface_rows) as integers, or a ValueError that names the allowed
+    values (``where``: the mesh they are for, in the message)."""
+    if surface_refinement not in allowed:
+        raise ValueError(f"surface_refinement must be one of {allowed}{where}, "
+                         f"got {surface_refinement!r}")
+    if int(surface_rows) != surface_rows or surface_rows < 1:
+        raise ValueError(f"surface_rows must be an integer >= 1, got {surface_rows!r}")
+    return int(surface_refinement), int(surface_rows)
+
+
 class SurfaceLayerDisk(QuarterDisk):
     """The quarter disk of ``QuarterDisk(R0, level, element, grading, radial_grading)`` with
     ``surface_refinement`` (1, 2, 4, 8, 16) times as many cells along the surface.
@@ -102,12 +113,8 @@ class SurfaceLayerDisk(QuarterDisk):
 
     def __init__(self, R0=1.0, level=2, element="Q4", grading=3.0, radial_grading=1.5,
                  surface_refinement=2, surface_rows=SURFACE_ROWS):
-        if surface_refinement not in REFINEMENTS:
-            raise ValueError(f"surface_refinement must be one of {REFINEMENTS}, "
-                             f"got {surface_refinement!r}")
-        if int(surface_rows) != surface_rows or surface_rows < 1:
-            raise ValueError(f"surface_rows must be an integer >= 1, got {surface_rows!r}")
-        self.surface_refinement, self.surface_rows = int(surface_refinement), int(surface_rows)
+        self.surface_refinement, self.surface_rows = layer_options(
+            surface_refinement, surface_rows, REFINEMENTS)
         super().__init__(R0, level, element, grading, radial_grading)
 
     @property
