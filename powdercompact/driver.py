@@ -16,7 +16,7 @@ import scipy.sparse as sp
 
 from powdercompact.errors import SolverFailure
 from powdercompact.solver.active_set import solve_with_contact
-from powdercompact.solver.contact_events import locate_contact
+from powdercompact.solver.contact_events import deepest_entry, locate_contact
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
@@ -211,12 +211,11 @@ class Driver:
         entering node touched, (g0 + pen_tol/2) / (g0 + depth): the first trial of the regula
         falsi search that :meth:`trial` runs on it (contact_events.locate_contact).
         """
-        if not res.converged or not res.penetration:
+        event = deepest_entry(res) if res.converged else None
+        if event is None or event.depth <= self.pen_tol:
             return
-        (label, node), pen = max(res.penetration.items(), key=lambda kv: kv[1])
-        if pen <= self.pen_tol:
-            return
-        g0 = max(self._committed_gap((label, node)), 0.0)
+        (label, node), pen = event.key, event.depth
+        g0 = max(self._committed_gap(event.key), 0.0)
         res.converged = False
         res.retry_factor = (g0 + 0.5 * self.pen_tol) / (g0 + pen)
         res.message = f"node {node} entered the {label} wall {pen:.2e} deep: shortening the step"
@@ -340,15 +339,17 @@ class Driver:
         """The gap of node key = (wall label, node) at a converged trial state (its walls where
         that trial put them)."""
         label, node = key
-        X = self.model.mesh.nodes
-        x = X[node] + res.u.reshape(-1, X.shape[1])[node]
-        return float(self.model.walls[label].gap(x[None])[0])
+        return float(self.model.walls[label].gap(self._position(res.u, node))[0])
 
     def _committed_gap(self, key):
         label, node = key
+        x = self._position(self.cell.u, node)
+        return float(self.model.walls[label].gap(x, self.cell.positions[label])[0])
+
+    def _position(self, u, node):
+        """The current position of ``node`` under displacements u, as a (1, dim) array."""
         X = self.model.mesh.nodes
-        x = X[node] + self.cell.u.reshape(-1, X.shape[1])[node]
-        return float(self.model.walls[label].gap(x[None], self.cell.positions[label])[0])
+        return (X[node] + u.reshape(-1, X.shape[1])[node])[None]
 
     def _all(self, active):
         return {k: active.get(k, np.zeros(0, dtype=np.int64)) for k in self.model.walls}

@@ -101,10 +101,11 @@ MUTATIONS = [
       "retried, u, start = True, u0, None", "retried, u, start, iterations = True, u0, None, []",
       (f"{CR}::test_an_active_set_restart_keeps_the_abandoned_iterations",)),
     M("contact.event_location_off", "powdercompact/driver.py",
-      "if pen <= self.pen_tol:", "if True:",
+      "if event is None or event.depth <= self.pen_tol:", "if True:",
       (f"{CR}::test_a_located_step_lands_within_the_penetration_tolerance",)),
     M("contact.event_lands_past_tolerance", "powdercompact/driver.py",
-      "if pen <= self.pen_tol:", "if pen <= 20 * self.pen_tol:",
+      "if event is None or event.depth <= self.pen_tol:",
+      "if event is None or event.depth <= 20 * self.pen_tol:",
       (f"{CR}::test_a_located_step_lands_within_the_penetration_tolerance",
        f"{CR}::test_a_step_is_refused_exactly_when_a_node_entered_deeper_than_pen_tol")),
     # --- stepping (powdercompact/solver/stepping.py) ---
