@@ -18,9 +18,9 @@ import numpy as np
 from numba import njit
 
 from powdercompact.materials.small_compiled import inv3, log_dd
+from powdercompact.materials.tensors import _PAIRS
 
-PAIRS_A = np.array([0, 0, 0, 1, 1, 2])  # tensors._PAIRS: (a, b) with a <= b
-PAIRS_B = np.array([0, 1, 2, 1, 2, 2])
+PAIRS_A, PAIRS_B = _PAIRS  # (a, b) with a <= b
 
 
 @njit(cache=True, nogil=True)
@@ -94,11 +94,13 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
             for j in range(3):
                 b[i, j] = A[i, 0] * Fp[j, 0] + A[i, 1] * Fp[j, 1] + A[i, 2] * Fp[j, 2]
         _eigh3(b, lam, v)  # v[:, a] is n_a
+        ln0, ln1, ln2 = math.log(lam[0]), math.log(lam[1]), math.log(lam[2])
         for i in range(3):
             for j in range(3):
                 acc = 0.0
-                for a in range(3):
-                    acc += math.log(lam[a]) * v[i, a] * v[j, a]
+                acc += ln0 * v[i, 0] * v[j, 0]
+                acc += ln1 * v[i, 1] * v[j, 1]
+                acc += ln2 * v[i, 2] * v[j, 2]
                 eps[i, j] = 0.5 * acc
         for q in range(6):
             a, c = PAIRS_A[q], PAIRS_B[q]
@@ -134,7 +136,7 @@ def j2_3d_update(F, Cp, alpha, G, H, sigma_y, tol):
         inv3(Fp, Fi)
         # 3. plastic update: b_e = exp(2 eps_e) coaxial with b_trial, Cp^-1 = F^-1 b_e F^-T
         if plastic:
-            e0, e1, e2 = 0.5 * math.log(lam[0]), 0.5 * math.log(lam[1]), 0.5 * math.log(lam[2])
+            e0, e1, e2 = 0.5 * ln0, 0.5 * ln1, 0.5 * ln2
             mean = (e0 + e1 + e2) / 3.0
             x0 = math.exp(2.0 * (mean + beta * (e0 - mean)))
             x1 = math.exp(2.0 * (mean + beta * (e1 - mean)))
