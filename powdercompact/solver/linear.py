@@ -81,10 +81,7 @@ class SymmetricLDL(LinearSolver):
         self.stats = {"symbolic": 0, "numeric": 0, "fallback": 0}
 
     def solve(self, K, b):
-        K = K.tocsr()  # a no-op for the CSR the Newton solver passes
-        if not K.has_canonical_format:  # the permutation below assumes sorted, unique entries
-            K = K.copy()
-            K.sum_duplicates()
+        K = _canonical_csr(K)
         x = self._ldl_solve(K, b) if qdldl is not None else None
         if x is None:
             self.stats["fallback"] += 1
@@ -107,11 +104,7 @@ class SymmetricLDL(LinearSolver):
         except (ValueError, RuntimeError):
             self._ldl = self._pattern = None
             return None
-        r = K @ x - b
-        if not (np.all(np.isfinite(x))
-                and np.linalg.norm(r) <= self.residual_tol * np.linalg.norm(b)):
-            return None
-        return x
+        return x if _accurate(K, x, b, self.residual_tol) else None
 
 
 class SupernodalCholesky(LinearSolver):
@@ -132,10 +125,7 @@ class SupernodalCholesky(LinearSolver):
         self.stats = {"symbolic": 0, "numeric": 0, "not_positive_definite": 0, "fallback": 0}
 
     def solve(self, K, b):
-        K = K.tocsr()
-        if not K.has_canonical_format:
-            K = K.copy()
-            K.sum_duplicates()
+        K = _canonical_csr(K)
         x = self._cholesky_solve(K, b) if _cholmod is not None else None
         if x is None:
             self.stats["fallback"] += 1
@@ -168,11 +158,22 @@ class SupernodalCholesky(LinearSolver):
             self._symbolic = self._pattern = None
             return None
         x = np.array(x).ravel()
-        r = K @ x - b
-        if not (np.all(np.isfinite(x))
-                and np.linalg.norm(r) <= self.residual_tol * np.linalg.norm(b)):
-            return None
-        return x
+        return x if _accurate(K, x, b, self.residual_tol) else None
+
+
+def _canonical_csr(K):
+    """K as CSR with sorted, unique entries, which the upper-triangle permutation assumes (a
+    no-op for the CSR the Newton solver passes)."""
+    K = K.tocsr()
+    if not K.has_canonical_format:
+        K = K.copy()
+        K.sum_duplicates()
+    return K
+
+
+def _accurate(K, x, b, tol) -> bool:
+    """A solve is taken only if finite with a relative residual within tol."""
+    return bool(np.all(np.isfinite(x)) and np.linalg.norm(K @ x - b) <= tol * np.linalg.norm(b))
 
 
 class _UpperPattern:
