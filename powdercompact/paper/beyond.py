@@ -147,7 +147,6 @@ def figure_pz(path: str, histories: dict, png) -> FigureResult:
 def figure_Sm(path: str, histories: dict, png, helle=None) -> FigureResult:
     """Sm/sigma_y against density on ``path``, one curve per cell, with Helle's eq. 9."""
     curves, missing = [], []
-    lo = 1.0
     for k, cell in enumerate(cells()):
         if not runs_on(cell, path):
             continue
@@ -155,7 +154,6 @@ def figure_Sm(path: str, histories: dict, png, helle=None) -> FigureResult:
         if c is None or "Sm_sy" not in c:
             missing.append(f"{cell_label(cell)} run")
             continue
-        lo = min(lo, float(c["density"].min()))
         curves.append(Curve(cell_label(cell), c["density"], c["Sm_sy"],
                             {"ls": CELL_STYLES[k % len(CELL_STYLES)]}, path=path))
     if helle is not None:
