@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from powdercompact.calibration import KNOBS, calibration, knob
+from powdercompact.calibration import KNOB_DEFAULTS, KNOBS, calibration, knob
 from powdercompact.paper.columns import columns
 
 PSI_PATH = {1.25: "isostatic", 1.5: "closed_die"}
@@ -45,7 +45,8 @@ def _knobs(scene: dict) -> dict | None:
     return {"element": m.get("element"), "pressure": m.get("pressure"), "level": m["level"],
             "grading": m.get("grading"), "max_increment": st.get("max_increment"),
             "tolerance": st.get("tolerance"),
-            "surface_refinement": m.get("surface_refinement", 1)}
+            "surface_refinement": m.get("surface_refinement",
+                                            KNOB_DEFAULTS["surface_refinement"])}
 
 
 def estimate(scene: dict | None) -> dict | None:

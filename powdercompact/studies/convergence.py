@@ -56,7 +56,7 @@ from powdercompact.studies.sweeps import (
     value_at,
     write_table,
 )
-from powdercompact.studies.yield_point import YieldNotFound, yield_point
+from powdercompact.studies.yield_point import OFFSET, YieldNotFound, yield_point
 
 PAIRS = (("Q4", "P0"), ("Q9", "P1"), ("Q4", "none"))
 LEVELS = {"Q4/P0": (1, 2, 3, 4), "Q9/P1": (0, 1, 2, 3), "Q4/none": (1, 2, 3)}
@@ -197,8 +197,6 @@ def default_points(scene: Scene) -> dict:
 READ_AT = {"Ez": ("pz_sy", "Sz_sy", "a_R0"), "density": ("Sm_sy", "pz_sy", "Sz_sy")}
 
 
-YIELD_OFFSET = 0.002  # plastic strain at yield where no plateau is clear (paper, sec. 4.4)
-
 
 def yield_stress(probe: dict, start: dict) -> float:
     """The size of the macroscopic stress sqrt(Sr^2 + Sz^2) / sigma_y at the yield point of a
@@ -207,7 +205,7 @@ def yield_stress(probe: dict, start: dict) -> float:
     sec. 4.4; :func:`~powdercompact.studies.yield_point.yield_point`, "offset"); nan when the
     probe does not reach it."""
     try:
-        return float(yield_point(probe, "offset", YIELD_OFFSET, start=start).stress)
+        return float(yield_point(probe, "offset", OFFSET, start=start).stress)
     except YieldNotFound:
         return math.nan
 
@@ -493,6 +491,7 @@ def estimates_table(estimates: list[dict], reference: dict) -> dict[str, list]:
 
 def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
+    gone = undefined(estimates)
     runs_t, est_t = runs_table(rows), estimates_table(estimates, reference)
     files = [write_table(runs_t, out / FILES["runs"]), write_table(est_t, out / FILES["estimates"])]
     short = {c: runs_t[c] for c in RUN_COLUMNS if c not in ("pareto",)}
@@ -503,7 +502,6 @@ def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[
         fh.write(markdown_table(short, digits=3))
         fh.write("\n## Estimates\n\n")
         fh.write(markdown_table(est_t, digits=4))
-        gone = undefined(estimates)
         if gone:
             fh.write("\n## Quantities without a converged value\n\n")
             fh.writelines(f"- {q}: {why}\n" for q, why in gone.items())
@@ -511,7 +509,7 @@ def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[
     files.append(pareto_plot(rows, out / FILES["plot"], title=f"{base.scene.name}: error "
                              "against wall time"))
     record = {"scene": base.to_dict(), "points": points, "ladder": asdict(ladder),
-              "undefined": undefined(estimates),
+              "undefined": gone,
               "reference": {q: {k: e[k] for k in ("pair", "series", "extrapolated",
                                                   "uncertainty", "relative_uncertainty", "order",
                                                   "behaviour")}
@@ -572,7 +570,7 @@ def pareto_plot(rows: list[dict], path, title: str = "") -> Path:
     ok = [r for r in rows if r["status"] == "completed" and math.isfinite(r["error"])
           and r["error"] > 0 and math.isfinite(r["wall_time_s"])]
     for i, series in enumerate(dict.fromkeys(r["series"] for r in ok)):
-        pair = series.split(":")[0]
+        pair = split_series(series)[0]
         for knob, face in ((True, "full"), (False, "none")):
             pts = [r for r in ok if r["series"] == series and (r["role"] == "mesh") == knob]
             if pts:

@@ -44,6 +44,7 @@ import numpy as np
 from powdercompact.unitcell import mean_and_deviatoric
 
 METHODS = ("offset", "plateau")
+OFFSET = 0.002  # plastic strain at yield where no plateau is clear (paper, sec. 4.4)
 
 
 class YieldNotFound(ValueError):
@@ -177,7 +178,7 @@ def _unit(dEr, dEz):
     return (float(dEr) / n, float(dEz) / n) if n > 0 else (0.0, 0.0)
 
 
-def yield_point(history, method: str = "offset", offset: float = 0.002, *, start=None,
+def yield_point(history, method: str = "offset", offset: float = OFFSET, *, start=None,
                 stress: str = "norm", fraction: float = 0.05,
                 linearity: float = 0.1) -> YieldPoint:
     """The yield point of a re-loading history (module docstring for the definitions).
