@@ -46,7 +46,7 @@ def child(variant, level, to_Ez, out):
 
         def numpy_3d(self, *a, **k):
             init(self, *a, **k)
-            self.fast3d = False
+            self.fast = False
 
         kinematics.FiniteStrain.__init__ = numpy_3d
     from powdercompact.runner import run_scene

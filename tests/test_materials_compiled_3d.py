@@ -66,7 +66,7 @@ def test_compiled_3d_j2_equals_numpy(hardening):
     plastic_seen = False
     for label, F, state in cases(np.random.default_rng(31), material):
         a = material.update_finite(F, state)
-        b = material.update_3d_compiled(F, state)
+        b = material.update_section_compiled(F, state, "3d")
         assert b.section == "3d" and b.tangent.shape == (N, 9, 9)
         assert rel(b.stress, a.stress) <= REL, f"{label}: stress"
         assert rel(b.tangent, a.tangent.reshape(N, 9, 9)) <= REL, f"{label}: tangent"
@@ -82,6 +82,6 @@ def test_compiled_3d_j2_equals_numpy(hardening):
 def test_compiled_3d_jacobian_equals_numpy():
     H = stretch(np.random.default_rng(32), 0.2).reshape(4, 10, 3, 3) - np.eye(3)
     fast, ref = FiniteStrain("3d", fast=True), FiniteStrain("3d", fast=False)
-    assert fast.fast3d and not ref.fast3d
+    assert fast.fast and not ref.fast
     for x, y in zip(fast.theta(H, "3d"), ref.theta(H, "3d"), strict=True):
         assert rel(x, y) <= REL

@@ -50,13 +50,9 @@ class FiniteStrain:
     def __init__(self, section=None, reduced=True, fast=False):
         self.section = section
         self.reduced = reduced and section in SECTION_COMPONENTS
-        self.fast = fast and self.reduced
-        self.fast3d = fast and section == "3d"
+        self.fast = fast and (self.reduced or section == "3d")
 
     def update(self, material, H, state):
-        if (self.fast3d and getattr(material, "compiled_section_update", False)
-                and hasattr(material, "update_3d_compiled")):
-            return material.update_3d_compiled(I3 + H, state)
         if self.fast and getattr(material, "compiled_section_update", False):
             return material.update_section_compiled(I3 + H, state, self.section)
         if self.reduced and hasattr(material, "update_section"):
@@ -68,7 +64,7 @@ class FiniteStrain:
 
         d2J/dF_ij dF_kl = J (F^-T_ij F^-T_kl - F^-T_kj F^-T_il): the derivative of dJ/dF = J F^-T.
         """
-        if self.fast3d and section == "3d":
+        if self.fast and section == "3d":
             J, FinvT, d2J = compiled.jacobian_3d(np.ascontiguousarray(H))
             return J, J[..., None, None] * FinvT, d2J
         if self.fast:

@@ -113,30 +113,23 @@ class J2(J2SmallStrain):
 
     def update_section_compiled(self, F, state, section):
         """update_section by one compiled loop over the points (materials.j2_section_compiled),
-        the same steps and yield test; the numpy update_section is its reference."""
+        the same steps and yield test; the numpy update_section is its reference. Section "3d"
+        (no blocks): the 3x3 loop of materials.j2_3d_compiled, the tangent on the nine
+        components of F, with update_finite as its reference."""
         shape = F.shape[:-2]
         n = int(np.prod(shape))
-        n_c = len(SECTION_COMPONENTS[section][0])
-        P, K, Cp_inv, alpha = j2_section_update(
-            np.ascontiguousarray(F).reshape(n, 3, 3),
-            np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
-            np.ascontiguousarray(state["alpha"], dtype=float).reshape(n),
-            float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL, n_c)
+        args = (np.ascontiguousarray(F).reshape(n, 3, 3),
+                np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
+                np.ascontiguousarray(state["alpha"], dtype=float).reshape(n),
+                float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL)
+        if section == "3d":
+            n_c = 9
+            P, K, Cp_inv, alpha = j2_3d_update(*args)
+        else:
+            n_c = len(SECTION_COMPONENTS[section][0])
+            P, K, Cp_inv, alpha = j2_section_update(*args, n_c)
         new = {**state, "Cp_inv": Cp_inv.reshape(shape + (3, 3)), "alpha": alpha.reshape(shape)}
         return Response(P.reshape(shape + (3, 3)), K.reshape(shape + (n_c, n_c)), new, section)
-
-    def update_3d_compiled(self, F, state):
-        """update_finite by one compiled loop over the points (materials.j2_3d_compiled), the
-        tangent on the nine components of F (section "3d"); update_finite is its reference."""
-        shape = F.shape[:-2]
-        n = int(np.prod(shape))
-        P, K, Cp_inv, alpha = j2_3d_update(
-            np.ascontiguousarray(F).reshape(n, 3, 3),
-            np.ascontiguousarray(state["Cp_inv"]).reshape(n, 3, 3),
-            np.ascontiguousarray(state["alpha"], dtype=float).reshape(n),
-            float(self.G), float(self.H), float(self.sigma_y), YIELD_TOL)
-        new = {**state, "Cp_inv": Cp_inv.reshape(shape + (3, 3)), "alpha": alpha.reshape(shape)}
-        return Response(P.reshape(shape + (3, 3)), K.reshape(shape + (9, 9)), new, "3d")
 
 
 def _plastic_update_section(trial, ret, Cp_inv):
