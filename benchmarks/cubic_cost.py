@@ -21,13 +21,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import resource
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
+from bench import _children_cpu
 
 VARIANTS = ("before", "cholesky", "compiled", "now")
 
@@ -65,14 +65,13 @@ def run_variant(variant, level, to_Ez):
     """(CPU seconds of the child, its JSON summary, its history) for one variant."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "history.npz"
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu0 = _children_cpu()
         proc = subprocess.run([sys.executable, __file__, "--child", variant, "--level",
                                str(level), "--to-Ez", str(to_Ez), "--out", str(out)],
                               capture_output=True, text=True, env=os.environ)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = _children_cpu() - cpu0
         if proc.returncode:
             raise RuntimeError(f"{variant} failed:\n{proc.stderr[-2000:]}")
-        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         h = dict(np.load(out))
     counts = {k: int(h[k].sum()) for k in ("attempts", "newton_runs", "factorisations",
                                            "evaluations") if k in h}

@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import resource
 import subprocess
 import sys
 import tempfile
@@ -33,6 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from bench import _children_cpu
 
 EZ = -0.3
 TOL = 0.03  # the bound on pz
@@ -79,18 +79,17 @@ def run_level(level: int, ez: float = EZ, refinement: int = 1) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         scene = Path(tmp) / "scene.toml"
         scene.write_text(SCENE.format(level=level, ez=ez, refinement=refinement))
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu0 = _children_cpu()
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-c", "from powdercompact.cli import main; "
                                "raise SystemExit(main())", "run", str(scene), "--out",
                                str(Path(tmp) / "out"), "--quiet"], capture_output=True, text=True)
         wall = time.perf_counter() - t0
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = _children_cpu() - cpu0
         run = json.loads((Path(tmp) / "out" / "run.json").read_text())
         from powdercompact.io.history import read_history
 
         h = read_history(Path(tmp) / "out" / "history.csv")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     ok = proc.returncode == 0 and run.get("status") == "completed"
     end = {k: float(np.interp(-ez, -np.asarray(h["Ez"]), np.asarray(h[k])))
            for k in ("pz_sy", "Sz_sy", "a_R0")} if ok else {}

@@ -12,6 +12,7 @@ benchmark).
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,7 @@ MESH = "1:s2"
 
 
 def _bench():
+    sys.path.insert(0, str(ROOT / "benchmarks"))  # its sibling bench.py, as when run as a script
     spec = importlib.util.spec_from_file_location("cubic_speed",
                                                   ROOT / "benchmarks" / "cubic_speed.py")
     module = importlib.util.module_from_spec(spec)
