@@ -3,10 +3,11 @@ mesh-converged values (docs/theory.md section 9, "Accuracy against the mesh-conv
 
     python benchmarks/contact_accuracy.py RUN_L1 RUN_L2 RUN_L3     # measure finished runs
     python benchmarks/contact_accuracy.py --run K OUT_DIR          # run levels 1-3 first
+    python benchmarks/contact_accuracy.py --implicit --levels 2,3,4 --run K OUT_DIR
 
-``--run`` runs examples/scenes/uniaxial.toml at levels 1, 2, 3 with ``[mesh]
-surface_refinement = K`` into OUT_DIR/L1, L2, L3 (as benchmarks/wobble.py --run does), then
-measures them. Prints one Markdown row per quantity: the three values, the estimate's behaviour
+``--run`` runs examples/scenes/uniaxial.toml at levels 1, 2, 3 (or ``--levels``) with ``[mesh]
+surface_refinement = K`` into OUT_DIR/L1, L2, L3 (as benchmarks/wobble.py --run does, with
+``--implicit`` as its flag of that name), then measures them. Prints one Markdown row per quantity: the three values, the estimate's behaviour
 and observed order, the extrapolated value, level 3's distance to it and its error band.
 """
 
@@ -28,15 +29,21 @@ def history(run_dir: Path) -> dict:
 
 
 def main(argv: list[str]) -> None:
+    events, levels = "land", (1, 2, 3)
+    if argv[:1] == ["--implicit"]:
+        events, argv = "implicit", argv[1:]
+    if argv[:1] == ["--levels"]:
+        levels, argv = tuple(int(v) for v in argv[1].split(",")), argv[2:]
     if argv[:1] == ["--run"]:
         k, out = int(argv[1]), Path(argv[2])
         argv = []
-        for level in (1, 2, 3):
-            run(k, out / f"L{level}", "uniaxial", level)
+        for level in levels:
+            run(k, out / f"L{level}", "uniaxial", level, events)
             argv.append(str(out / f"L{level}"))
     rows = accuracy([history(Path(d)) for d in argv])
-    print("| quantity | -Ez | levels 1, 2, 3 | behaviour | order | extrapolated | "
-          "level 3 off it | band |")
+    names = ", ".join(str(v) for v in levels)
+    print(f"| quantity | -Ez | levels {names} | behaviour | order | extrapolated | "
+          "finest off it | band |")
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         order = "-" if math.isnan(r["order"]) else f"{r['order']:.2f}"

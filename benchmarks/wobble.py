@@ -4,9 +4,11 @@
     python benchmarks/wobble.py RUN_DIR [RUN_DIR ...]      # measure finished runs
     python benchmarks/wobble.py --run K OUT_DIR            # run the scene with surface x K first
     python benchmarks/wobble.py --scene closed_die --run K OUT_DIR
+    python benchmarks/wobble.py --implicit --run K OUT_DIR  # contact events held implicitly
 
 ``--run`` writes examples/scenes/SCENE.toml (default: uniaxial) with
-``[mesh] surface_refinement = K`` into OUT_DIR/scene.toml and runs it whole-process under
+``[mesh] surface_refinement = K`` (and with ``--implicit``, ``[stepping] contact_events =
+"implicit"``) into OUT_DIR/scene.toml and runs it whole-process under
 /usr/bin/time (OUT_DIR/time.txt). For each run it prints the wobble of pz_sy, Sz_sy, Sm_sy, a_R0
 (%), the largest row-to-row jump of pz (%), the factorisations (run.json counters) and the user +
 system CPU seconds of time.txt if present.
@@ -26,23 +28,28 @@ from powdercompact.studies.wobble import contact_wobble
 SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
 
 
-def write_scene(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3) -> Path:
-    """The example scene ``scene`` with its surface refined ``refinement`` times (and its mesh
-    at ``level``)."""
+def write_scene(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3,
+                events: str = "land") -> Path:
+    """The example scene ``scene`` with its surface refined ``refinement`` times (its mesh at
+    ``level``, its contact events treated as ``events`` says)."""
     text = (SCENES / f"{scene}.toml").read_text()
-    if "level = 3\n" not in text or "surface_refinement" in text:
-        raise SystemExit(f"examples/scenes/{scene}.toml: expected '[mesh] level = 3' and no "
-                         "surface_refinement to set")
+    if ("level = 3\n" not in text or "surface_refinement" in text or "[stepping]" in text
+            or "\n[[load.stage]]" not in text):
+        raise SystemExit(f"examples/scenes/{scene}.toml: expected '[mesh] level = 3', a "
+                         "[[load.stage]] and no surface_refinement or [stepping] to set")
     text = text.replace("level = 3\n", f"level = {level}\nsurface_refinement = {refinement}\n", 1)
+    text = text.replace("\n[[load.stage]]",
+                        f'\n[stepping]\ncontact_events = "{events}"\n\n[[load.stage]]', 1)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "scene.toml"
     path.write_text(text)
     return path
 
 
-def run(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3) -> None:
+def run(refinement: int, out: Path, scene: str = "uniaxial", level: int = 3,
+        events: str = "land") -> None:
     """Run the scene under /usr/bin/time into out/run (time's report in out/time.txt)."""
-    scene = write_scene(refinement, out, scene, level)
+    scene = write_scene(refinement, out, scene, level, events)
     cli = Path(sys.executable).parent / "powdercompact"
     cmd = ["/usr/bin/time", "-v", "-o", str(out / "time.txt"), str(cli), "run", str(scene),
            "--out", str(out / "run"), "--quiet", "--overwrite"]
@@ -71,11 +78,13 @@ def measure(run_dir: Path) -> dict:
 
 
 def main(argv: list[str]) -> None:
-    scene = "uniaxial"
+    scene, events = "uniaxial", "land"
+    if argv[:1] == ["--implicit"]:
+        events, argv = "implicit", argv[1:]
     if argv[:1] == ["--scene"]:
         scene, argv = argv[1], argv[2:]
     if argv[:1] == ["--run"]:
-        run(int(argv[1]), Path(argv[2]), scene)
+        run(int(argv[1]), Path(argv[2]), scene, events=events)
         argv = argv[2:]
     print("run | pz_sy | Sz_sy | Sm_sy | a_R0 | pz jump | factorisations | CPU s")
     for d in argv:

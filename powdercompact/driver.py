@@ -329,8 +329,10 @@ class Driver:
         return res
 
     def _trial(self, path, start, t, dt):
-        res = self.solve_at(self.model.positions(path, start, t + dt), locate_events=True)
-        self.refuse_deep_entry(res)
+        land = self.stepping.contact_events == "land"
+        res = self.solve_at(self.model.positions(path, start, t + dt), locate_events=land)
+        if land:
+            self.refuse_deep_entry(res)
         if res.converged:
             res.measures = self.measure(res.u, res.f_int, self._all(res.active))
         return res

@@ -10,15 +10,17 @@ SCENES = Path(__file__).parents[1] / "examples" / "scenes"
 _done: dict = {}
 
 
-def example_history(name: str, tmp_path_factory, refinement: int = 1, level: int = 3) -> dict:
-    """The columns of examples/scenes/NAME.toml at ``[mesh] level`` and ``surface_refinement``,
-    run into a temporary folder as `powdercompact run` writes (so its VTK frames are landed on,
-    as in the runs of benchmarks/wobble.py)."""
-    key = (name, refinement, level)
+def example_history(name: str, tmp_path_factory, refinement: int = 1, level: int = 3,
+                    events: str = "land") -> dict:
+    """The columns of examples/scenes/NAME.toml at ``[mesh] level`` and ``surface_refinement``
+    with ``[stepping] contact_events = events``, run into a temporary folder as `powdercompact
+    run` writes (so its VTK frames are landed on, as in the runs of benchmarks/wobble.py)."""
+    key = (name, refinement, level, events)
     if key not in _done:
         data = load_scene(SCENES / f"{name}.toml").to_dict()
         data["mesh"]["surface_refinement"] = refinement
         data["mesh"]["level"] = level
-        out = tmp_path_factory.mktemp(f"{name}_L{level}_x{refinement}")
+        data.setdefault("stepping", {})["contact_events"] = events
+        out = tmp_path_factory.mktemp(f"{name}_L{level}_x{refinement}_{events}")
         _done[key] = powdercompact.run(Scene.model_validate(data), out_dir=out / "run").columns
     return _done[key]

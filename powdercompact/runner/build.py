@@ -150,5 +150,5 @@ def solver_options(scene, model):
                            force_floor=model.force_floor, length_floor=model.length_floor)
     stepping = StepOptions(initial=st.initial_increment, max=st.max_increment,
                            min=st.min_increment, growth=st.growth, cutback=st.cutback,
-                           max_cutbacks=st.max_cutbacks)
+                           max_cutbacks=st.max_cutbacks, contact_events=st.contact_events)
     return newton, stepping

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from powdercompact.scene.base import _Table
@@ -21,6 +23,8 @@ class Stepping(_Table):
     max_cutbacks: int = Field(10, ge=0, le=100)
     max_iterations: int = Field(25, ge=2, le=200)
     tolerance: float = Field(1e-8, ge=TOLERANCE_FLOOR, le=1e-3)
+    # how an increment in which a node touches a wall is treated (docs/theory.md section 8)
+    contact_events: Literal["land", "implicit"] = "land"
 
     @model_validator(mode="after")
     def _ordered(self) -> Stepping:

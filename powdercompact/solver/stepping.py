@@ -24,6 +24,9 @@ class StepOptions:
     max_cutbacks: int = 10
     easy_iterations: int = 4  # grow the step when Newton needed at most this many iterations
     max_events: int = 8  # shortened attempts in a row to land on one event
+    # "land": a step in which a node touches a wall ends on the touch (contact_events.py);
+    # "implicit": the node is held from the step's end, as backward Euler treats it
+    contact_events: str = "land"
 
 
 @dataclass
@@ -97,8 +100,16 @@ def run_steps(attempt, commit, t_start, t_end, options=None, progress=None, wher
             progress(t)
         if commit(t, result):
             break
-        if result.iterations <= opt.easy_iterations and step >= dt * (1 - 1e-12):
+        if _easy(result, opt) and step >= dt * (1 - 1e-12):
             dt *= opt.growth
         if after is not None:
             after({"t": t, "dt": dt, "cutbacks": steplog.cutbacks})
     return steplog
+
+
+def _easy(result, opt) -> bool:
+    """Did the increment converge easily (then the next step grows)? With contact events held
+    implicitly an arrival adds a Newton run to the increment: the iterations per run say how
+    hard the increment was, not their sum over the active-set changes."""
+    runs = result.counts.newton_runs if opt.contact_events == "implicit" else 1
+    return result.iterations <= opt.easy_iterations * max(runs, 1)

@@ -1,0 +1,64 @@
+"""Contact events treated implicitly (``[stepping] contact_events = "implicit"``): a node that
+touches a wall within a step is held at the step's end, as backward Euler treats the step,
+instead of the step being shortened to land on the touch (docs/theory.md section 8).
+
+Reference: frictionless contact of a linear elastic body is path-independent (the state at a
+wall position is the unique solution of that contact problem), so both treatments must reach
+the same state at the same wall position, to the Newton tolerance.
+"""
+
+import pytest
+
+from powdercompact.driver import Driver
+from powdercompact.loadpaths import Uniaxial, stop_rule
+from powdercompact.materials import LinearElastic
+from powdercompact.mesh import QuarterDisk
+from powdercompact.model import UnitCellModel
+from powdercompact.scene import Scene
+from powdercompact.solver.stepping import StepOptions
+
+E, NU = 1000.0, 0.3
+
+
+def _elastic_run(events):
+    """An elastic sphere on a rigid flat (Hertz's problem, small strain) to Ez = -0.01."""
+    model = UnitCellModel(QuarterDisk(level=3, grading=20.0), LinearElastic(E, NU),
+                          walls=("top",), strain="small", pressure="none")
+    driver = Driver(model, stepping=StepOptions(initial=1e-3, max=2e-3, contact_events=events))
+    rows = []
+    driver.observers.append(lambda inc: rows.append(inc.measures))
+    driver.run(Uniaxial(), stop_rule(to_Ez=-0.01))
+    return driver, rows[-1]
+
+
+@pytest.fixture(scope="module")
+def both():
+    return {mode: _elastic_run(mode) for mode in ("land", "implicit")}
+
+
+def test_an_elastic_contact_ends_where_landing_ends_it(both):
+    (_, land), (_, implicit) = both["land"], both["implicit"]
+    assert implicit["Ez"] == pytest.approx(land["Ez"], abs=1e-12)
+    # Newton tolerance 1e-8 on the residual: the reactions agree to about that
+    assert implicit["Lz"] == pytest.approx(land["Lz"], rel=1e-7), (implicit["Lz"], land["Lz"])
+    assert implicit["a_R0"] == pytest.approx(land["a_R0"], rel=1e-7)
+
+
+def test_implicit_events_shorten_no_step(both):
+    """Landing costs each node arrival a refused step and its search; implicitly every attempt
+    converges and is committed."""
+    (land, _), (implicit, _) = both["land"], both["implicit"]
+    assert implicit.counts.attempts == implicit.cell.step, (implicit.counts, implicit.cell.step)
+    assert land.counts.attempts > land.cell.step, (land.counts, land.cell.step)
+    assert implicit.counts.factorisations < land.counts.factorisations, (
+        f"factorisations: implicit {implicit.counts.factorisations}, "
+        f"land {land.counts.factorisations}")
+
+
+def test_the_scene_key_names_what_is_allowed():
+    base = {"geometry": {"kind": "sphere"}, "material": {"model": "j2"},
+            "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.1}]}}
+    assert Scene.model_validate(base).stepping.contact_events == "land"
+    with pytest.raises(ValueError, match="contact_events") as err:
+        Scene.model_validate({**base, "stepping": {"contact_events": "penalty"}})
+    assert "implicit" in str(err.value) and "land" in str(err.value)
