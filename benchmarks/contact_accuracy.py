@@ -7,8 +7,9 @@ mesh-converged values (docs/theory.md section 9, "Accuracy against the mesh-conv
 
 ``--run`` runs examples/scenes/uniaxial.toml at levels 1, 2, 3 (or ``--levels``) with ``[mesh]
 surface_refinement = K`` into OUT_DIR/L1, L2, L3 (as benchmarks/wobble.py --run does, with
-``--implicit`` as its flag of that name), then measures them. Prints one Markdown row per quantity: the three values, the estimate's behaviour
-and observed order, the extrapolated value, level 3's distance to it and its error band.
+``--implicit`` as its flag of that name), then measures them. Prints one Markdown row per
+quantity: the values coarse to fine, the estimate's behaviour and observed order, the
+extrapolated value, the finest value's distance to it and its error band.
 """
 
 from __future__ import annotations

@@ -5,12 +5,11 @@ Wobble (powdercompact.studies.wobble; docs/theory.md section 9, "The wobble, mea
 largest relative deviation of a history value from a local quadratic fit over -Ez +- 0.025.
 Targets (issue 11): uniaxial pz_sy <= 2 %, Sz_sy <= 1 %, a_R0 <= 1 %; isostatic and closed die
 Sz_sy and Sm_sy <= 1 %. Each target is checked on the example scene as it stands
-(examples/scenes/*.toml, level 3, Q4/P0, its VTK frames landed on) with ``[mesh]
-surface_refinement`` set to the cheapest refinement that met it in the measurements of
-docs/theory.md section 9 ("The wobble against surface refinement"; made with
-``nice python benchmarks/wobble.py --scene NAME --run K DIR``), the coarser refinement's
-measured value saying why it is not cheaper. A target met at no affordable refinement is
-asserted as it stands under a strict xfail with the value measured at the finest one run.
+(examples/scenes/*.toml, level 3, Q4/P0, its VTK frames landed on) with ``[stepping]
+contact_events = "implicit"`` and ``[mesh] surface_refinement`` set to the cheapest refinement
+that met it in the measurements of docs/theory.md section 9 ("The wobble against surface
+refinement"; made with ``nice python benchmarks/wobble.py --implicit --scene NAME --run K
+DIR``), the coarser refinement's measured value saying why it is not cheaper.
 
 Accuracy (powdercompact.studies.contact_accuracy; docs/theory.md section 9, "Accuracy against
 the mesh-converged values"): uniaxial pz, Sz and a at -Ez = 0.05, 0.1, 0.2, 0.3, 0.5 on levels
@@ -25,39 +24,29 @@ from example_runs import example_history
 from powdercompact.studies.contact_accuracy import STRAINS, accuracy
 from powdercompact.studies.wobble import contact_wobble
 
-# (scene, measure, target, surface refinement run, value measured there, why this refinement)
+# (scene, measure, target, surface refinement run, value measured there, why this refinement);
+# every run with [stepping] contact_events = "implicit" (docs/theory.md section 8), which meets
+# them at about a third of the landed runs' factorisations (x8 uniaxial: 2690 against 7917).
 MET = [
-    ("uniaxial", "pz_sy", 0.02, 8, 0.0127, "x4: 3.12 %"),
-    ("uniaxial", "Sz_sy", 0.01, 8, 0.0088, "x4: 1.38 %"),
-    ("uniaxial", "a_R0", 0.01, 8, 0.0085, "x4: 1.36 %"),
+    ("uniaxial", "pz_sy", 0.02, 8, 0.0140, "x4: 2.52 %"),
+    ("uniaxial", "Sz_sy", 0.01, 8, 0.0064, "x4: 1.27 %"),
+    ("uniaxial", "a_R0", 0.01, 4, 0.0098, "x2: 1.13 %"),
+    ("isostatic", "Sz_sy", 0.01, 8, 0.0089, "landed x4: 2.17 %"),
+    ("isostatic", "Sm_sy", 0.01, 8, 0.0090, "landed x4: 2.07 %"),
+    ("closed_die", "Sz_sy", 0.01, 8, 0.0061, "landed x4: 1.41 %"),
+    ("closed_die", "Sm_sy", 0.01, 8, 0.0070, "landed x4: 1.78 %"),
 ]
-# (scene, measure, target, finest refinement run, value measured there, what was measured)
-NOT_RUN = "x8 not run (about twice x4's factorisations and 3.5 times its CPU)"
-MISSED = [
-    ("isostatic", "Sz_sy", 0.01, 4, 0.0217, f"x1/x2/x4: 7.54/4.23/2.17 %; {NOT_RUN}"),
-    ("isostatic", "Sm_sy", 0.01, 4, 0.0207, f"x1/x2/x4: 5.07/4.90/2.07 %; {NOT_RUN}"),
-    ("closed_die", "Sz_sy", 0.01, 4, 0.0141, f"x1/x2/x4: 6.00/5.25/1.41 %; {NOT_RUN}"),
-    ("closed_die", "Sm_sy", 0.01, 4, 0.0178, f"x1/x2/x4: 6.71/5.33/1.78 %; {NOT_RUN}"),
-]
-
-
-def _wobble_cases():
-    """MET as they stand, MISSED under a strict xfail; the message names the coarser value
-    (met) or what was measured (missed)."""
-    met = [pytest.param(*m[:5], f"cheaper: {m[5]}", id=f"{m[0]}-{m[1]}-x{m[3]}") for m in MET]
-    missed = [pytest.param(*m, id=f"{m[0]}-{m[1]}-x{m[3]}", marks=pytest.mark.xfail(
-        strict=True, raises=AssertionError,
-        reason=f"{m[0]} {m[1]} wobble target {m[2]:.0%} not met: {m[4]:.2%} at x{m[3]}"))
-        for m in MISSED]
-    return met + missed
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, measure, target, refinement, measured, why", _wobble_cases())
+@pytest.mark.parametrize("name, measure, target, refinement, measured, why",
+                         [pytest.param(*m, id=f"{m[0]}-{m[1]}-x{m[3]}") for m in MET])
 def test_wobble_target(name, measure, target, refinement, measured, why, tmp_path_factory):
-    w = contact_wobble(example_history(name, tmp_path_factory, refinement))[measure]
-    assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement} "
-                         f"(target {target:.0%}; measured {measured:.2%}; {why})")
+    columns = example_history(name, tmp_path_factory, refinement, events="implicit")
+    w = contact_wobble(columns)[measure]
+    assert w <= target, (f"{name} {measure} wobbles by {w:.2%} at surface x{refinement}, "
+                         f"events implicit (target {target:.0%}; measured {measured:.2%}; "
+                         f"cheaper: {why})")
 
 
 # The level-3 bands measured on levels 1-3 (same runs as the test makes), per surface
