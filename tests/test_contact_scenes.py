@@ -31,10 +31,10 @@ MET = [
     ("uniaxial", "pz_sy", 0.02, 8, 0.0140, "x4: 2.52 %"),
     ("uniaxial", "Sz_sy", 0.01, 8, 0.0064, "x4: 1.27 %"),
     ("uniaxial", "a_R0", 0.01, 4, 0.0098, "x2: 1.13 %"),
-    ("isostatic", "Sz_sy", 0.01, 8, 0.0089, "landed x4: 2.17 %"),
-    ("isostatic", "Sm_sy", 0.01, 8, 0.0090, "landed x4: 2.07 %"),
-    ("closed_die", "Sz_sy", 0.01, 8, 0.0061, "landed x4: 1.41 %"),
-    ("closed_die", "Sm_sy", 0.01, 8, 0.0070, "landed x4: 1.78 %"),
+    ("isostatic", "Sz_sy", 0.01, 8, 0.0089, "x4: 1.76 %"),
+    ("isostatic", "Sm_sy", 0.01, 8, 0.0090, "x4: 1.08 %"),
+    ("closed_die", "Sz_sy", 0.01, 8, 0.0061, "x4: 1.26 %"),
+    ("closed_die", "Sm_sy", 0.01, 8, 0.0070, "x4: 1.95 %"),
 ]
 
 
