@@ -167,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     paper.add_argument("--out", type=_out_dir, required=True, metavar="DIR")
     paper.add_argument("--quick", action="store_true", help="coarse meshes, few probes")
     paper.add_argument("--fresh", action="store_true", help="ignore results already in DIR")
+    paper.add_argument("--smooth", action="store_true",
+                       help="smooth contact measures: every run with the surface refined 8 "
+                       "times and contact events held implicitly (6-9 times the CPU)")
     paper.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
                        help="run the independent jobs on this Dask scheduler")
     return parser
@@ -471,7 +474,8 @@ def cmd_paper(args: argparse.Namespace) -> int:
     from powdercompact.signals import stop_on_signals
 
     with stop_on_signals(), hold(args.out):
-        run_paper(args.out, quick=args.quick, fresh=args.fresh, scheduler=args.scheduler)
+        run_paper(args.out, quick=args.quick, fresh=args.fresh, scheduler=args.scheduler,
+                  smooth=args.smooth)
     return 0
 
 

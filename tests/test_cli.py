@@ -142,7 +142,9 @@ def test_paper_passes_its_options(tmp_path, monkeypatch):
     argv = ["paper", "--out", str(tmp_path), "--quick", "--scheduler", "tcp://10.0.0.5:8786"]
     assert main(argv) == 0
     assert seen == {"out": tmp_path, "quick": True, "fresh": False,
-                    "scheduler": "tcp://10.0.0.5:8786"}
+                    "scheduler": "tcp://10.0.0.5:8786", "smooth": False}
+    assert main(["paper", "--out", str(tmp_path), "--smooth"]) == 0
+    assert seen["smooth"] is True and seen["quick"] is False
 
 
 def test_models_lists_the_comparators(capsys):

@@ -226,6 +226,32 @@ def test_run_paper_smoke(tmp_path, monkeypatch):
     assert "- fig14: isostatic precompact 0.8; closed_die precompact 0.8" in text
 
 
+def test_a_smooth_plan_asks_every_run_for_the_smooth_measures():
+    """--smooth: the refined surface and implicit events in every run of the plan (probes,
+    precompacts and paths included), and in none of the plain plan's."""
+    A = paper.api()
+    smooth, _ = paper.build_specs(A, paper.plan(False, smooth=True))
+    plain, _ = paper.build_specs(A, paper.plan(False))
+    assert len(smooth) == len(plain) > 40
+    for spec in smooth:
+        assert spec.scene["mesh"]["surface_refinement"] == 8, spec.name
+        assert spec.scene["stepping"]["contact_events"] == "implicit", spec.name
+    for spec in plain:
+        assert "surface_refinement" not in spec.scene["mesh"], spec.name
+        assert "contact_events" not in spec.scene.get("stepping", {}), spec.name
+
+
+def test_a_smooth_full_run_keeps_the_package_table(tmp_path, monkeypatch):
+    """The stored full-run values a quick run is compared with are the plain run's."""
+    package = tmp_path / "package.json"
+    monkeypatch.setattr(paper.R, "FULL_VALUES", package)
+    info = {"mode": "full", "smooth": True, "mesh_level": 3, "runs": [], "wall_time_s": 1.0}
+    paper._full_reference(tmp_path / "out", [], info)
+    assert (tmp_path / "out" / "full_values.json").exists() and not package.exists()
+    paper._full_reference(tmp_path / "plain", [], {**info, "smooth": False})
+    assert package.exists()
+
+
 # The whole quick reproduction (slow): tests/test_paper_quick.py, every figure and series.
 
 

@@ -80,6 +80,12 @@ QUICK_PROBE_STEPPING = {"initial_increment": PROBE_STRAIN / 50,
 YIELD_METHOD, YIELD_OFFSET = "offset", 2e-3  # yield at 0.002 plastic strain (sec. 4.4)
 WITH_FIG5 = True
 WITH_BEYOND = True  # the axisymmetric cell beside the 3D cells (paper/beyond.py)
+# Smooth contact measures (``--smooth``): every run of the plan with the surface refined 8 times
+# and its contact events held implicitly, where each wobble target of the example scenes is met
+# (docs/theory.md section 9); Fig. 5 and the beyond section do not read contact histories and
+# are left to the plain run.
+SMOOTH_MESH = {"surface_refinement": 8}
+SMOOTH_STEPPING = {"contact_events": "implicit"}
 
 
 @dataclass(frozen=True)
@@ -97,21 +103,31 @@ class Plan:
     directions: tuple | None  # probe directions; None: all of probing.DIRECTIONS
     isodensities: tuple[float, ...]
     probe_stepping: dict | None = None  # the probes' [stepping]; None: probing's default
+    smooth: bool = False  # every run with SMOOTH_MESH and SMOOTH_STEPPING
+
+    def base(self, level: int, kind: str = "sphere") -> dict:
+        """The model tables of this plan's runs on mesh ``level``."""
+        return base_scene(level, kind, self.smooth)
 
 
-def plan(quick: bool) -> Plan:
+def plan(quick: bool, smooth: bool = False) -> Plan:
     """The same runs in both modes; quick ones on a coarser mesh with fewer probes."""
     if quick:
         return Plan(True, QUICK_LEVEL, QUICK_LEVEL + QUICK_MINIMA_REFINE, UNIAXIAL_EZ,
                     CYLINDER_EZ, DENSITY, QUICK_PSIS, QUICK_PRECOMPACTS, QUICK_DIRECTIONS,
-                    ISODENSITIES, dict(QUICK_PROBE_STEPPING))
+                    ISODENSITIES, dict(QUICK_PROBE_STEPPING), smooth)
     return Plan(False, FULL_LEVEL, FULL_LEVEL, UNIAXIAL_EZ, CYLINDER_EZ, DENSITY, PSIS,
-                PRECOMPACTS, None, ISODENSITIES)
+                PRECOMPACTS, None, ISODENSITIES, smooth=smooth)
 
 
-def base_scene(level: int, kind: str = "sphere") -> dict:
-    """The model tables every run shares: geometry, mesh level, the paper's material."""
-    return {"geometry": {"kind": kind}, "mesh": {"level": level}, "material": dict(MATERIAL)}
+def base_scene(level: int, kind: str = "sphere", smooth: bool = False) -> dict:
+    """The model tables every run shares: geometry, mesh level, the paper's material (and,
+    ``smooth``, the refined surface and implicit contact events)."""
+    scene = {"geometry": {"kind": kind}, "mesh": {"level": level}, "material": dict(MATERIAL)}
+    if smooth:
+        scene["mesh"].update(SMOOTH_MESH)
+        scene["stepping"] = dict(SMOOTH_STEPPING)
+    return scene
 
 
 def _import(module: str):
@@ -148,7 +164,7 @@ def _psi_of(scene: dict) -> float | None:
 
 def _path_specs(A, base: dict, p: Plan):
     """The proportional paths, the isostatic and closed-die ones on ``p.minima_level``."""
-    fine = base_scene(p.minima_level)
+    fine = p.base(p.minima_level)
     return [spec for psi in p.psis
             for spec in _path_spec(A, fine if psi in (ISOSTATIC_PSI, CLOSED_DIE_PSI) else base,
                                    psi, p.density)]
@@ -169,10 +185,10 @@ def _directions(A, p: Plan) -> list:
 def build_specs(A, p: Plan) -> tuple[list, Groups]:
     """The RunSpecs of plan ``p`` and the Groups that name their parts."""
     RunSpec, g = A.runs.RunSpec, Groups()
-    base = base_scene(p.level)
+    base = p.base(p.level)
     specs = [RunSpec(g.uniaxial, {**base, "load": {"stage": [
                 {"kind": "uniaxial", "to_Ez": p.uniaxial_Ez}]}}),
-             RunSpec(g.cylinder, {**base_scene(p.level, "cylinder"), "load": {"stage": [
+             RunSpec(g.cylinder, {**p.base(p.level, "cylinder"), "load": {"stage": [
                 {"kind": "uniaxial", "to_Ez": p.cylinder_Ez}]}})]
     for spec in _path_specs(A, base, p):
         g.paths[round(_psi_of(spec.scene), 6)] = spec.name
@@ -312,10 +328,12 @@ def _mesh_text(p: Plan) -> str:
         except Exception as exc:  # the header then names the level only
             log.info("mesh size at level %d: %s", level, exc)
             return f"mesh level {level}"
+    smooth = (f", the surface refined {SMOOTH_MESH['surface_refinement']} times and contact "
+              "events held implicitly (smooth contact measures)" if p.smooth else "")
     if p.minima_level == p.level:
-        return one(p.level)
+        return one(p.level) + smooth
     return (f"{one(p.level)}, {one(p.minima_level)} for the isostatic and closed-die paths "
-            "(their pz_bar minima)")
+            "(their pz_bar minima)" + smooth)
 
 
 def _full_reference(out: Path, rows, info) -> dict | None:
@@ -324,17 +342,25 @@ def _full_reference(out: Path, rows, info) -> dict | None:
     if info["mode"] == "quick":
         return R.load_full_values()
     table = R.full_values_table(rows, info)
-    for path in R.store_full_values(table, (R.FULL_VALUES, out / "full_values.json")):
+    # the package's table is the plain full run's: a quick run is the plain one, coarser
+    stores = (out / "full_values.json",) if info["smooth"] else (R.FULL_VALUES,
+                                                                 out / "full_values.json")
+    for path in R.store_full_values(table, stores):
         log.info("paper: full-run values written to %s", path)
     return None
 
 
-def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> Path:
-    """Run everything, write the figures and the report into ``out``; returns report.md."""
+def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None,
+              smooth: bool = False) -> Path:
+    """Run everything, write the figures and the report into ``out``; returns report.md.
+
+    ``smooth``: every run with the smooth contact measures (SMOOTH_MESH, SMOOTH_STEPPING);
+    such a run neither stores its numbers in the package nor redraws Fig. 5 and the beyond
+    section."""
     t0 = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    A, p = api(), plan(quick)
+    A, p = api(), plan(quick, smooth)
     specs, g = build_specs(A, p)
     log.info("paper (%s, mesh level %d): %d runs", "quick" if quick else "full", p.level,
              len(specs))
@@ -347,14 +373,14 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None) -> 
     iso = _isodensity(A, histories, g, p)
     log.info("paper: drawing figures")
     figs = make_figures(out / "figures", roles, paths, surfaces, iso, p)
-    if WITH_FIG5:
+    if WITH_FIG5 and not smooth:
         log.info("paper: Fig. 5")
         figs += _fig5(out, p)
-    if WITH_BEYOND:
+    if WITH_BEYOND and not smooth:
         log.info("paper: beyond the axisymmetric cell")
         figs += _beyond(out, p, A, scheduler, fresh)
     rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
-    info = {"mode": "quick" if quick else "full", "mesh_level": p.level,
+    info = {"mode": "quick" if quick else "full", "mesh_level": p.level, "smooth": smooth,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),
             "mesh": _mesh_text(p), "n_directions": len(_directions(A, p))
             if A.probing is not None else None,

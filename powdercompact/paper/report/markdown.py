@@ -100,6 +100,10 @@ def _what(rows, info, reference) -> list[str]:
             + (f", {probes} probe directions per precompact" if probes else "")
             + f"; {len(runs)} runs ({failed} not completed); wall time "
             f"{info.get('wall_time_s', 0):.0f} s.")
+    if not quick and info.get("smooth"):
+        return [what, "", "A full run with smooth contact measures: its numbers are beside the "
+                f"plain full run's ({STORED_TABLE}), which a quick run is compared with; they "
+                "are stored in full_values.json beside this report only.", ""]
     if not quick:
         return [what, "", "These numbers are the reference a quick run is compared with; this "
                 f"run stored them in the package ({STORED_TABLE}).", ""]
