@@ -340,6 +340,11 @@ def test_isodensity_interpolates_exactly():
     few = linear_path(1.0, 2.0, d_end=0.9, n=2)
     assert crossing(few, 0.7) == pytest.approx((0.7 - 2 / 3, 2 * (0.7 - 2 / 3)), abs=1e-14)
     assert crossing(linear_path(1.0, 2.0, d_end=0.9, n=2, resumed=True), 0.7) is None
+    # a run that landed on its target density ends on it to the landing tolerance (1e-9),
+    # possibly a rounding below it (0.9499999999999998): that reaches it
+    landed = linear_path(1.0, 2.0, d_end=0.95 - 2e-16, n=4)
+    assert crossing(landed, 0.95) == pytest.approx((0.95 - 2 / 3, 2 * (0.95 - 2 / 3)), abs=1e-13)
+    assert crossing(linear_path(1.0, 2.0, d_end=0.95 - 1e-6, n=4), 0.95) is None
 
 
 def test_path_specs_and_a_real_isodensity_point(tmp_path):

@@ -25,6 +25,7 @@ import logging
 import numpy as np
 
 from powdercompact.scene import INITIAL_DENSITY
+from powdercompact.solver.landing import tolerance
 from powdercompact.studies.loading import proportional
 from powdercompact.studies.runs import RunSpec
 
@@ -54,20 +55,21 @@ def path_specs(base: dict, psis=PSIS, to_density=0.95) -> list[RunSpec]:
 
 def crossing(history, density: float):
     """(Sm_sy, S_sy) where ``history`` first reaches ``density`` (linear interpolation in
-    density), or None if it never does."""
+    density), or None if it never does. A run that stopped on it reaches it to the landing
+    tolerance (solver/landing.py), from either side."""
     c = history.columns if hasattr(history, "columns") else history
     d = np.asarray(c["density"], float)
     Sm, S = np.asarray(c["Sm_sy"], float), np.asarray(c["S_sy"], float)
     info = getattr(history, "info", {}) or {}
     if "resumed_from" not in info:
         d, Sm, S = np.r_[INITIAL_DENSITY, d], np.r_[0.0, Sm], np.r_[0.0, S]
-    hits = np.nonzero(d >= density)[0]
+    hits = np.nonzero(d >= density - tolerance("density", density))[0]
     if not len(hits):
         return None
     i = int(hits[0])
     if i == 0:
         return (float(Sm[0]), float(S[0])) if d[0] == density else None
-    f = (density - d[i - 1]) / (d[i] - d[i - 1])
+    f = min((density - d[i - 1]) / (d[i] - d[i - 1]), 1.0)
     return (float(Sm[i - 1] + f * (Sm[i] - Sm[i - 1])), float(S[i - 1] + f * (S[i] - S[i - 1])))
 
 
