@@ -169,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     paper.add_argument("--fresh", action="store_true", help="ignore results already in DIR")
     paper.add_argument("--smooth", action="store_true",
                        help="smooth contact measures: every run with the surface refined 8 "
-                       "times and contact events held implicitly (6-9 times the CPU)")
+                       "times and contact events held implicitly (about 3 times as long)")
     paper.add_argument("--scheduler", type=_scheduler, metavar="tcp://HOST:PORT",
                        help="run the independent jobs on this Dask scheduler")
     return parser

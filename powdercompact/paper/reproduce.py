@@ -82,8 +82,8 @@ WITH_FIG5 = True
 WITH_BEYOND = True  # the axisymmetric cell beside the 3D cells (paper/beyond.py)
 # Smooth contact measures (``--smooth``): every run of the plan with the surface refined 8 times
 # and its contact events held implicitly, where each wobble target of the example scenes is met
-# (docs/theory.md section 9); Fig. 5 and the beyond section do not read contact histories and
-# are left to the plain run.
+# (docs/theory.md section 9). Fig. 5 (shapes and plastic strain) and the beyond section (its 3D
+# cells have no such surface layer to match) are left to the plain run.
 SMOOTH_MESH = {"surface_refinement": 8}
 SMOOTH_STEPPING = {"contact_events": "implicit"}
 
