@@ -343,7 +343,7 @@ def _full_reference(out: Path, rows, info) -> dict | None:
         return R.load_full_values()
     table = R.full_values_table(rows, info)
     # the package's table is the plain full run's: a quick run is the plain one, coarser
-    stores = (out / "full_values.json",) if info["smooth"] else (R.FULL_VALUES,
+    stores = (out / "full_values.json",) if info.get("smooth") else (R.FULL_VALUES,
                                                                  out / "full_values.json")
     for path in R.store_full_values(table, stores):
         log.info("paper: full-run values written to %s", path)
