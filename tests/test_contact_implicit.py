@@ -55,6 +55,50 @@ def test_implicit_events_shorten_no_step(both):
         f"land {land.counts.factorisations}")
 
 
+def test_the_predictor_finds_the_arrivals_for_the_first_run():
+    """With the events implicit the nodes the predictor puts into the wall are held from the
+    first Newton run (docs/theory.md section 8). Elastic, so the state at a wall position is
+    unique: the same state either way, and the increment takes one run where holding them
+    only once the first run converged takes two."""
+    import numpy as np
+
+    from powdercompact.solver.active_set import solve_with_contact
+
+    driver, _ = _elastic_run("implicit")
+    m, c = driver.model, driver.cell
+    wall = m.walls["top"]
+    wall.position = c.positions["top"] - 2e-3  # the next step down: nodes arrive in it
+    out = {}
+    for hold in (False, True):
+        out[hold] = solve_with_contact(m.system, c.u, c.material, m.base, [wall],
+                                       {"top": c.active["top"]}, newton_options=driver.newton,
+                                       start=driver.predictor, hold_arrivals=hold)
+        assert out[hold].converged, out[hold].message
+    late, early = out[False], out[True]
+    assert len(early.active["top"]) > len(c.active["top"])  # the step has arrivals
+    assert np.array_equal(early.active["top"], late.active["top"])
+    assert np.abs(early.u - late.u).max() <= 1e-7 * np.abs(late.u).max()
+    assert (early.counts.newton_runs, late.counts.newton_runs) == (1, 2)
+
+
+@pytest.mark.parametrize("events, hold", [("implicit", True), ("land", False)])
+def test_the_driver_predicts_arrivals_only_when_events_are_implicit(monkeypatch, events, hold):
+    """Landing must see each arrival as a node that entered the wall (to shorten the step onto
+    it), so only the implicit treatment holds the predicted ones."""
+    import powdercompact.driver as driver_module
+
+    seen = []
+    real = driver_module.solve_with_contact
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs["hold_arrivals"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(driver_module, "solve_with_contact", spy)
+    _elastic_run(events)
+    assert seen and set(seen) == {hold}
+
+
 def test_the_scene_key_names_what_is_allowed():
     base = {"geometry": {"kind": "sphere"}, "material": {"model": "j2"},
             "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.1}]}}

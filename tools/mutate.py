@@ -111,6 +111,13 @@ MUTATIONS = [
     M("contact.implicit_events_still_land", "powdercompact/driver.py",
       'land = self.stepping.contact_events == "land"', "land = True",
       ("tests/test_contact_implicit.py::test_implicit_events_shorten_no_step",)),
+    M("contact.implicit_arrivals_not_predicted", "powdercompact/solver/active_set.py",
+      "if hold_arrivals and start is not None:", "if False:",
+      ("tests/test_contact_implicit.py::test_the_predictor_finds_the_arrivals_for_the_first_run",)),
+    M("contact.driver_predicts_no_arrivals", "powdercompact/driver.py",
+      'hold_arrivals=self.stepping.contact_events == "implicit")', "hold_arrivals=False)",
+      ("tests/test_contact_implicit.py::"
+       "test_the_driver_predicts_arrivals_only_when_events_are_implicit",)),
     # --- stepping (powdercompact/solver/stepping.py) ---
     M("stepping.implicit_growth_on_the_sum", "powdercompact/solver/stepping.py",
       'runs = result.counts.newton_runs if opt.contact_events == "implicit" else 1',

@@ -15,7 +15,7 @@ import numpy as np
 
 from powdercompact.solver.constraints import Constraints, normal_frame
 from powdercompact.solver.counters import Counts
-from powdercompact.solver.newton import newton
+from powdercompact.solver.newton import newton, predicted
 
 FRAME_TOL = 1e-9  # a wall normal this close to an axis of a node's existing frame uses it
 
@@ -141,6 +141,17 @@ def contact_constraints(base, walls, active, X, u0) -> Constraints:
     return Constraints(dofs, vals[first], frames, relinearise)
 
 
+def _entering(wall, act, x, opt, penetration):
+    """The candidates of ``wall`` outside ``act`` that x puts into it; records their depth."""
+    inactive = np.setdiff1d(wall.candidates, act)
+    gaps = wall.gap(x[inactive])
+    inside = gaps < -opt.gap_tol
+    for node, g in zip(inactive[inside], gaps[inside], strict=True):
+        key = (wall.label, int(node))
+        penetration[key] = max(-g, penetration.get(key, 0))
+    return inactive[inside]
+
+
 def _update(walls, active, X, u, f_int, opt, penetration):
     """New active sets, and whether anything changed; records how deep entering nodes were."""
     x = X + u.reshape(-1, X.shape[1])
@@ -151,19 +162,32 @@ def _update(walls, active, X, u, f_int, opt, penetration):
     for w in walls:
         act = active[w.label]
         keep = act[forces[w.label] >= -opt.force_tol * max(scale, 1e-300)]
-        inactive = np.setdiff1d(w.candidates, act)
-        gaps = w.gap(x[inactive])
-        enter = inactive[gaps < -opt.gap_tol]
-        for node, g in zip(enter, gaps[gaps < -opt.gap_tol], strict=True):
-            penetration[(w.label, int(node))] = max(-g, penetration.get((w.label, int(node)), 0))
-        nxt = np.union1d(keep, enter)
+        nxt = np.union1d(keep, _entering(w, act, x, opt, penetration))
         changed |= not np.array_equal(nxt, act)
         new[w.label] = nxt
     return new, changed
 
 
+def _arrivals(system, u0, base, walls, active, start, solver, opt, penetration, counts):
+    """With contact events held implicitly: (active, first) with ``active`` grown by the nodes
+    that the predictor from start = (f, K) puts into a wall, so that the first run holds them
+    (docs/theory.md section 8) instead of a second run once the first has converged without
+    them; ``first`` is the predicted state when none enters (the run's own predictor: its
+    factorisation is not repeated), else None."""
+    X = system.mesh.nodes
+    u = predicted(u0, contact_constraints(base, walls, active, X, u0), start, solver, counts)
+    if u is None:
+        return active, None
+    x = X + u.reshape(-1, X.shape[1])
+    enter = {w.label: _entering(w, active[w.label], x, opt, penetration) for w in walls}
+    if not any(len(e) for e in enter.values()):
+        return active, u
+    return {**active, **{k: np.union1d(active[k], e) for k, e in enter.items()}}, None
+
+
 def solve_with_contact(system, u0, state0, base, walls, active, newton_options=None,
-                       solver=None, options=None, start=None, event_depth=None):
+                       solver=None, options=None, start=None, event_depth=None,
+                       hold_arrivals=False):
     """Converge one increment with contact; returns the NewtonResult with ``active`` (held
     nodes per wall) and ``penetration`` ((wall, node) of each node that entered contact ->
     how deep it had gone before being held: the driver uses it to locate contact events).
@@ -172,6 +196,8 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
     event_depth: stop as soon as a converged run has a node that entered deeper than this (the
     caller rejects such a step and shortens it to land on the contact event, so the runs that
     would settle the active set first are wasted work).
+    hold_arrivals: contact events held implicitly; the first run already holds the nodes the
+    predictor puts into a wall (:func:`_arrivals`).
     """
     opt = options or ActiveSetOptions()
     X = system.mesh.nodes
@@ -180,9 +206,14 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
     penetration = {}
     counts = Counts()
     retried, active0 = False, active
+    first = None
+    if hold_arrivals and start is not None:
+        active, first = _arrivals(system, u0, base, walls, active, start, solver, opt,
+                                  penetration, counts)
     for _ in range(opt.max_changes):
         res = newton(system, u, state0, contact_constraints(base, walls, active, X, u),
-                     options=newton_options, solver=solver, start=start)
+                     options=newton_options, solver=solver, start=start, first=first)
+        first = None
         iterations.extend(res.residuals)
         counts += res.counts
         res.counts, res.penetration, res.active = counts, penetration, active

@@ -74,7 +74,8 @@ def _free_mask(n, dofs):
     return mask
 
 
-def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=None, start=None):
+def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=None, start=None,
+           first=None):
     """Solve f_int(u) = f_ext on the free dofs with the constrained components at their
     targets, starting from u0 (components in the nodal frames of ``constraints``).
 
@@ -82,6 +83,8 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
     the predictor then extrapolates along the last consistent tangent and costs no evaluation.
     A constraint with a ``relinearise`` (a curved wall) is re-linearised after every iteration
     and the run converges only once it is met (docs/theory.md section 8).
+    first: the predictor already solved for (:func:`predicted` with these constraints, start
+    and f_ext = 0), which the run then takes without solving it again.
     """
     opt = options or NewtonOptions()
     solver = solver or default_solver()
@@ -95,7 +98,8 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
     if start is None:
         res.counts.evaluations += 1
     f, K = start if start is not None else system.evaluate(u, state0)[:2]
-    du = _solve(solver, rot, K, f - f_ext, free, constraints.dofs, dv_c, res)
+    du = (first - u0 if first is not None
+          else _solve(solver, rot, K, f - f_ext, free, constraints.dofs, dv_c, res))
     if du is None:
         return res
     r_prev = np.inf
@@ -126,6 +130,19 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
     res.message = f"no convergence in {opt.max_iterations} iterations " \
                   f"(relative residual {res.residuals[-1]:.2e})"
     return res
+
+
+def predicted(u0, constraints, start, solver, counts):
+    """u0 plus the predictor along the tangent of start = (f, K) at u0 with the constrained
+    components moved to their targets: Newton's first correction, without an evaluation (one
+    factorisation, booked in ``counts``); None if the linear solve failed."""
+    n = len(u0)
+    rot = constraints.rotation(n)
+    dv_c = constraints.values - _local(rot, u0)[constraints.dofs]
+    res = NewtonResult(False, u0, counts=counts)
+    du = _solve(solver or default_solver(), rot, start[1], start[0],
+                _free_mask(n, constraints.dofs), constraints.dofs, dv_c, res)
+    return None if du is None else u0 + du
 
 
 def _local(rot, u):
