@@ -26,15 +26,15 @@ from powdercompact.studies.wobble import contact_wobble
 
 # (scene, measure, target, surface refinement run, value measured there, why this refinement);
 # every run with [stepping] contact_events = "implicit" (docs/theory.md section 8), which meets
-# them at about a third of the landed runs' factorisations (x8 uniaxial: 2690 against 7917).
+# them at about a quarter of the landed runs' factorisations (x8 uniaxial: 2136 against 7917).
 MET = [
-    ("uniaxial", "pz_sy", 0.02, 8, 0.0140, "x4: 2.52 %"),
-    ("uniaxial", "Sz_sy", 0.01, 8, 0.0064, "x4: 1.27 %"),
-    ("uniaxial", "a_R0", 0.01, 4, 0.0098, "x2: 1.13 %"),
-    ("isostatic", "Sz_sy", 0.01, 8, 0.0089, "x4: 1.76 %"),
-    ("isostatic", "Sm_sy", 0.01, 8, 0.0090, "x4: 1.08 %"),
-    ("closed_die", "Sz_sy", 0.01, 8, 0.0061, "x4: 1.26 %"),
-    ("closed_die", "Sm_sy", 0.01, 8, 0.0070, "x4: 1.95 %"),
+    ("uniaxial", "pz_sy", 0.02, 8, 0.0150, "x4: 2.83 %"),
+    ("uniaxial", "Sz_sy", 0.01, 8, 0.0067, "x4: 1.21 %"),
+    ("uniaxial", "a_R0", 0.01, 4, 0.0091, "x2: 1.47 %"),
+    ("isostatic", "Sz_sy", 0.01, 8, 0.0083, "x4: 1.64 %"),
+    ("isostatic", "Sm_sy", 0.01, 8, 0.0097, "x4: 1.74 %"),
+    ("closed_die", "Sz_sy", 0.01, 8, 0.0059, "x4: 1.30 %"),
+    ("closed_die", "Sm_sy", 0.01, 8, 0.0081, "x4: 1.48 %"),
 ]
 
 

@@ -27,7 +27,7 @@ def _smooth(name, tmp_path_factory):
 
 
 def test_isostatic_minimum_is_1_92(tmp_path_factory):
-    """Met: 1.891 at -Ez = 0.108 (-1.5 %); the plain mesh's 1.798 (-6.3 %) is not."""
+    """Met: 1.893 at -Ez = 0.108 (-1.4 %); the plain mesh's 1.798 (-6.3 %) is not."""
     pz, at, turned = pz_minimum(_smooth("isostatic", tmp_path_factory))
     assert turned
     assert pz == pytest.approx(1.92, rel=0.05), f"minimum {pz:.4f} at -Ez = {at:.3f}"
@@ -35,7 +35,7 @@ def test_isostatic_minimum_is_1_92(tmp_path_factory):
 
 
 def test_closed_die_minimum_is_13_percent_lower(tmp_path_factory):
-    """Met: 1.677 at -Ez = 0.306, 11.3 % below the isostatic minimum."""
+    """Met: 1.679 at -Ez = 0.315, 11.3 % below the isostatic minimum."""
     iso = pz_minimum(_smooth("isostatic", tmp_path_factory))[0]
     pz, at, turned = pz_minimum(_smooth("closed_die", tmp_path_factory))
     assert turned
@@ -45,8 +45,8 @@ def test_closed_die_minimum_is_13_percent_lower(tmp_path_factory):
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="1.197 at -Ez = 0.3 (+3.7 %) with the smooth measures: the plateau "
-                   "(minimum 1.190 at 0.254) lies above 2/sqrt(3); docs/validation.md")
+                   reason="1.191 at -Ez = 0.3 (+3.1 %) with the smooth measures: the plateau "
+                   "(minimum 1.184 at 0.259) lies above 2/sqrt(3); docs/validation.md")
 def test_plane_strain_cylinder_settles_near_2_over_sqrt3(tmp_path_factory):
     h = _smooth("cylinder_plane_strain", tmp_path_factory)
     assert -h["Ez"][-1] == pytest.approx(0.3, abs=1e-9)
