@@ -7,14 +7,17 @@ wall position is the unique solution of that contact problem), so both treatment
 the same state at the same wall position, to the Newton tolerance.
 """
 
+import numpy as np
 import pytest
 
+import powdercompact.driver as driver_module
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import LinearElastic
 from powdercompact.mesh import QuarterDisk
 from powdercompact.model import UnitCellModel
 from powdercompact.scene import Scene
+from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.stepping import StepOptions
 
 E, NU = 1000.0, 0.3
@@ -60,10 +63,6 @@ def test_the_predictor_finds_the_arrivals_for_the_first_run():
     first Newton run (docs/theory.md section 8). Elastic, so the state at a wall position is
     unique: the same state either way, and the increment takes one run where holding them
     only once the first run converged takes two."""
-    import numpy as np
-
-    from powdercompact.solver.active_set import solve_with_contact
-
     driver, _ = _elastic_run("implicit")
     m, c = driver.model, driver.cell
     wall = m.walls["top"]
@@ -85,8 +84,6 @@ def test_the_predictor_finds_the_arrivals_for_the_first_run():
 def test_the_driver_predicts_arrivals_only_when_events_are_implicit(monkeypatch, events, hold):
     """Landing must see each arrival as a node that entered the wall (to shorten the step onto
     it), so only the implicit treatment holds the predicted ones."""
-    import powdercompact.driver as driver_module
-
     seen = []
     real = driver_module.solve_with_contact
 
