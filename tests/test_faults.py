@@ -88,6 +88,28 @@ def test_sigkill_at_a_random_increment_then_resume_gives_the_same_history(refere
     assert files(out / "vtk") == vtk  # every frame and section.pvd, byte for byte
 
 
+def test_with_implicit_events_a_sigkill_then_resume_gives_the_same_history(tmp_path):
+    """The predictor that finds the contact arrivals (docs/theory.md section 8) starts from the
+    committed state and its tangent, which the checkpoint holds, so a resumed run is the
+    uninterrupted one byte for byte with the events implicit too."""
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE.replace("[output]", '[stepping]\ncontact_events = "implicit"\n'
+                                               "[output]", 1))
+    straight = subprocess.run([*CLI, "run", str(scene), "--out", str(tmp_path / "ref"),
+                               "--quiet"], capture_output=True, text=True, timeout=600)
+    assert straight.returncode == 0, straight.stderr
+    history = (tmp_path / "ref" / "history.csv").read_bytes()
+    out = tmp_path / "out"
+    proc = start(scene, out)
+    wait_for_rows(proc, out, 10)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate()
+    done = subprocess.run([*CLI, "run", str(scene), "--out", str(out), "--quiet", "--resume"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert (out / "history.csv").read_bytes() == history
+
+
 @pytest.mark.parametrize("sig, code", [pytest.param(signal.SIGINT, 130, marks=pytest.mark.slow),
                                        (signal.SIGTERM, 143)])
 def test_sigint_and_sigterm_stop_run_cleanly_and_resume_continues(reference, tmp_path, sig,
