@@ -34,6 +34,19 @@ def _stop(signum, frame):
     raise Interrupted(signum)
 
 
+def interrupt_in(exc: BaseException) -> KeyboardInterrupt | None:
+    """The interrupt that ``exc`` is or came from, else None: a signal that lands while compiled
+    (numba) code runs raises :class:`Interrupted` inside it, and the dispatcher hands it on as
+    a SystemError whose context is the Interrupted."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 @contextmanager
 def stop_on_signals():
     """Turn SIGINT and SIGTERM into :class:`Interrupted` for the ``with`` block (main thread)."""

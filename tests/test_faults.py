@@ -88,6 +88,31 @@ def test_sigkill_at_a_random_increment_then_resume_gives_the_same_history(refere
     assert files(out / "vtk") == vtk  # every frame and section.pvd, byte for byte
 
 
+def test_a_signal_that_lands_in_compiled_code_still_stops_the_run_cleanly(tmp_path, monkeypatch):
+    """A SIGTERM raised while numba code runs reaches the runner as a SystemError whose context
+    is the Interrupted (seen on this suite's run under load: exit 1 with a traceback); the
+    run must still end "interrupted" and raise the Interrupted itself, exit 143."""
+    import powdercompact.driver as driver_module
+    from powdercompact.runner import run_scene
+    from powdercompact.scene import Scene
+    from powdercompact.signals import Interrupted, exit_code
+
+    def landed_in_compiled_code(*args, **kwargs):
+        try:
+            raise Interrupted(signal.SIGTERM)
+        except Interrupted as inner:
+            raise SystemError("CPUDispatcher(<function mixed_block>) returned a result with "
+                              "an exception set") from inner
+
+    monkeypatch.setattr(driver_module.Driver, "run", landed_in_compiled_code)
+    scene = Scene.model_validate({"mesh": {"level": 1},
+                                  "load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.01}]}})
+    with pytest.raises(Interrupted) as exc:
+        run_scene(scene, tmp_path / "out")
+    assert exit_code(exc.value) == 143
+    assert read_run_json(tmp_path / "out" / "run.json")["status"] == "interrupted"
+
+
 def test_with_implicit_events_a_sigkill_then_resume_gives_the_same_history(tmp_path):
     """The predictor that finds the contact arrivals (docs/theory.md section 8) starts from the
     committed state and its tangent, which the checkpoint holds, so a resumed run is the

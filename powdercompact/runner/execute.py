@@ -34,6 +34,7 @@ from powdercompact.runner.report import (
     write_info,
 )
 from powdercompact.scene import Scene
+from powdercompact.signals import interrupt_in
 
 log = logging.getLogger("powdercompact.run")
 
@@ -181,9 +182,12 @@ def _run_stages(scene, model, numbered, out, progress, checkpoint, restart,
             try:
                 driver.run(path, stop, resume=stage_state)
             except BaseException as exc:
-                how = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+                stopped = interrupt_in(exc)
                 extra["stages"].append({"stage": number, "kind": stage.kind,
-                                        **reporter.end_stage(driver, how)})
+                                        **reporter.end_stage(driver, "interrupted" if stopped
+                                                             else "failed")})
+                if stopped is not None and stopped is not exc:
+                    raise stopped from None  # the signal, not the compiled code it landed in
                 raise
             stage_state = None
             extra["stages"].append({"stage": number, "kind": stage.kind,
