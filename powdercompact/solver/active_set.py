@@ -172,17 +172,18 @@ def _arrivals(system, u0, base, walls, active, start, solver, opt, penetration, 
     """With contact events held implicitly: (active, first) with ``active`` grown by the nodes
     that the predictor from start = (f, K) puts into a wall, so that the first run holds them
     (docs/theory.md section 8) instead of a second run once the first has converged without
-    them; ``first`` is the predicted state when none enters (the run's own predictor: its
-    factorisation is not repeated), else None."""
+    them. (active, first, held): when none enters, ``first`` is the predicted state and
+    ``held`` its constraints (the run's own predictor: neither is made again), else None."""
     X = system.mesh.nodes
-    u = predicted(u0, contact_constraints(base, walls, active, X, u0), start, solver, counts)
+    held = contact_constraints(base, walls, active, X, u0)
+    u = predicted(u0, held, start, solver, counts)
     if u is None:
-        return active, None
+        return active, None, None
     x = X + u.reshape(-1, X.shape[1])
     enter = {w.label: _entering(w, active[w.label], x, opt, penetration) for w in walls}
     if not any(len(e) for e in enter.values()):
-        return active, u
-    return {**active, **{k: np.union1d(active[k], e) for k, e in enter.items()}}, None
+        return active, u, held
+    return {**active, **{k: np.union1d(active[k], e) for k, e in enter.items()}}, None, None
 
 
 def solve_with_contact(system, u0, state0, base, walls, active, newton_options=None,
@@ -206,14 +207,14 @@ def solve_with_contact(system, u0, state0, base, walls, active, newton_options=N
     penetration = {}
     counts = Counts()
     retried, active0 = False, active
-    first = None
+    first = held = None
     if hold_arrivals and start is not None:
-        active, first = _arrivals(system, u0, base, walls, active, start, solver, opt,
-                                  penetration, counts)
+        active, first, held = _arrivals(system, u0, base, walls, active, start, solver, opt,
+                                        penetration, counts)
     for _ in range(opt.max_changes):
-        res = newton(system, u, state0, contact_constraints(base, walls, active, X, u),
+        res = newton(system, u, state0, held or contact_constraints(base, walls, active, X, u),
                      options=newton_options, solver=solver, start=start, first=first)
-        first = None
+        first = held = None
         iterations.extend(res.residuals)
         counts += res.counts
         res.counts, res.penetration, res.active = counts, penetration, active
