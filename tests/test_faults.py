@@ -21,8 +21,12 @@ import psutil
 import pytest
 from cycle_scene import cycle_scene
 
+import powdercompact.driver as driver_module
 from powdercompact.cli import main
 from powdercompact.io.runinfo import read_run_json
+from powdercompact.runner import run_scene
+from powdercompact.scene import Scene
+from powdercompact.signals import Interrupted, exit_code
 
 SCENE = cycle_scene("vtk_every = 4\n")
 INCREMENTS = 24  # of SCENE at level 1 (recorded on main: contact events located on the gap)
@@ -92,11 +96,6 @@ def test_a_signal_that_lands_in_compiled_code_still_stops_the_run_cleanly(tmp_pa
     """A SIGTERM raised while numba code runs reaches the runner as a SystemError whose context
     is the Interrupted (seen on this suite's run under load: exit 1 with a traceback); the
     run must still end "interrupted" and raise the Interrupted itself, exit 143."""
-    import powdercompact.driver as driver_module
-    from powdercompact.runner import run_scene
-    from powdercompact.scene import Scene
-    from powdercompact.signals import Interrupted, exit_code
-
     def landed_in_compiled_code(*args, **kwargs):
         try:
             raise Interrupted(signal.SIGTERM)
