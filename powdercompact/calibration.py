@@ -19,9 +19,9 @@ from pathlib import Path
 
 CALIBRATION_FILE = Path(__file__).parent / "data" / "accuracy_calibration.json"
 KNOBS = ("element", "pressure", "level", "grading", "max_increment", "tolerance",
-         "surface_refinement")
+         "surface_refinement", "contact_events")
 # a knob a candidate does not list had this value (calibrations made before the knob existed)
-KNOB_DEFAULTS = {"surface_refinement": 1}
+KNOB_DEFAULTS = {"surface_refinement": 1, "contact_events": "land"}
 
 
 def knob(candidate: dict, name: str):
@@ -108,8 +108,9 @@ def choose(kind: str, target: float, fixed: dict | None = None, path=None) -> Ch
 
 
 def _describe(c: dict) -> str:
-    s = knob(c, "surface_refinement")
+    s, events = knob(c, "surface_refinement"), knob(c, "contact_events")
     return (f"{c['element']}/{c['pressure']} level {c['level']}"
             + (f", surface_refinement {s}" if s != 1 else "")
+            + (f", contact_events {events}" if events != "land" else "")
             + f", grading {c['grading']:g}, max_increment {c['max_increment']:g}, "
             f"tolerance {c['tolerance']:g}")

@@ -137,9 +137,11 @@ def build_parser() -> argparse.ArgumentParser:
     conv.add_argument("--pairs", metavar="EL/PR,...", default="Q4/P0,Q9/P1,Q4/none",
                       help="element pairs (default Q4/P0,Q9/P1,Q4/none)")
     conv.add_argument("--levels", dest="levels", action="append", default=[],
-                      metavar="EL/PR[:sK]=L1,L2,...", help="mesh levels of a pair (repeatable; "
-                      "default Q4/P0=1,2,3,4 Q9/P1=0,1,2,3 Q4/none=1,2,3); EL/PR:sK=... a "
-                      "ladder of its own at [mesh] surface_refinement = K")
+                      metavar="EL/PR[:sK][:implicit]=L1,L2,...",
+                      help="mesh levels of a pair (repeatable; default Q4/P0=1,2,3,4 "
+                      "Q9/P1=0,1,2,3 Q4/none=1,2,3); EL/PR:sK=... a ladder of its own at "
+                      "[mesh] surface_refinement = K, EL/PR:implicit=... (or :sK:implicit) "
+                      "with [stepping] contact_events = \"implicit\"")
     conv.add_argument("--gradings", metavar="G1,G2,...", default="2,4,8",
                       help="surface gradings at the scene's own mesh ('' for none)")
     conv.add_argument("--surfaces", metavar="K1,K2,...", default="1,2,4",
@@ -395,7 +397,7 @@ def _ladder(args: argparse.Namespace):
     levels = {k: v for k, v in LEVELS.items() if tuple(k.split("/")) in pairs}
     for key, values in _pairs(args.levels, "--levels").items():
         try:
-            pair, surface = split_series(key)
+            pair, surface, _ = split_series(key)
         except ValueError as exc:
             raise UsageError(f"--levels {exc}") from None
         if tuple(pair.split("/")) not in pairs:

@@ -110,6 +110,30 @@ def test_a_chosen_surface_refinement_is_written_into_the_mesh_and_the_choice(tmp
         Scene.model_validate(scene(accuracy={"target": 0.01}))
 
 
+def test_a_chosen_implicit_candidate_sets_the_contact_events(tmp_path, monkeypatch):
+    """A candidate calibrated with contact events held implicitly is chosen like any other and
+    runs so: the scene as run has ``[stepping] contact_events = "implicit"``, the choice says
+    so; a scene that fixes the events itself is chosen among those candidates only; a
+    candidate that does not list the knob (calibrations made before it) was landed."""
+    data = {"paths": {"uniaxial": {"ladder": "test ladder", "candidates": [
+        cand("Q4", "P0", 3, 0.05, 0.01, 40.0),
+        cand("Q4", "P0", 3, 0.008, 0.004, 60.0, surface_refinement=8,
+             contact_events="implicit")]}}}
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(data))
+    monkeypatch.setattr(cal, "CALIBRATION_FILE", path)
+    sc = Scene.model_validate(scene(accuracy={"target": 0.02}))
+    assert sc.stepping.contact_events == "implicit"
+    assert sc.to_dict()["stepping"]["contact_events"] == "implicit"
+    assert sc.accuracy.choice["chosen_contact_events"] == "implicit"
+    assert Scene.model_validate(sc.to_dict()).to_dict() == sc.to_dict()
+    landed = Scene.model_validate(scene(accuracy={"target": 0.1},
+                                        stepping={"contact_events": "land"}))
+    assert (landed.mesh.surface_refinement, landed.stepping.contact_events) == (1, "land")
+    with pytest.raises(SceneError, match="contact_events implicit"):
+        Scene.model_validate(scene(accuracy={"target": 0.005}))
+
+
 def test_an_explicit_step_cap_restricts_the_choice(calibration):
     sc = Scene.model_validate(scene(accuracy={"target": 0.02},
                                     stepping={"max_increment": 0.01}))

@@ -176,6 +176,39 @@ def test_a_series_key_runs_a_mesh_ladder_at_its_own_surface_refinement():
         ("Q4-P0_L3_g4_cap0.01_tol1e-08_s4", "surface_refinement", "Q4/P0:s4", 4)]
 
 
+def test_a_series_key_may_hold_the_contact_events_implicitly():
+    """"Q4/P0:s8:implicit" runs its levels with surface x 8 and [stepping] contact_events =
+    "implicit" (names ending _s8_implicit), "Q4/P0:implicit" unrefined; the plain series keeps
+    the scene's landed events; a malformed key is refused naming the form."""
+    from powdercompact.studies.convergence import Ladder, plan, split_series
+
+    assert split_series("Q4/P0") == ("Q4/P0", None, None)
+    assert split_series("Q4/P0:s8:implicit") == ("Q4/P0", 8, "implicit")
+    assert split_series("Q4/P0:implicit") == ("Q4/P0", None, "implicit")
+    for bad in ("Q4/P0:s8:s4", "Q4/P0:implicit:s8", "Q4/P0:soon", "Q4/P0:land:implicit"):
+        with pytest.raises(ValueError, match=r"PAIR\[:sK\]\[:EVENTS\]"):
+            split_series(bad)
+    ladder = Ladder((("Q4", "P0"),), {"Q4/P0": (1,), "Q4/P0:s8:implicit": (1,),
+                                      "Q4/P0:implicit": (2,)}, (), (), (), ())
+    _, runs = plan("examples/scenes/uniaxial.toml", ladder, {"output.vtk_at_Ez": []})
+    got = [(d.name, d.series, sc["mesh"].get("surface_refinement", 1),
+            sc["stepping"]["contact_events"]) for d, _, sc in runs]
+    assert got == [
+        ("Q4-P0_L1_g4_cap0.01_tol1e-08", "Q4/P0", 1, "land"),
+        ("Q4-P0_L1_g4_cap0.01_tol1e-08_s8_implicit", "Q4/P0:s8:implicit", 8, "implicit"),
+        ("Q4-P0_L2_g4_cap0.01_tol1e-08_implicit", "Q4/P0:implicit", 1, "implicit")]
+
+
+def test_the_command_takes_an_implicit_series_and_refuses_a_bad_one(tmp_path, capsys):
+    from powdercompact.cli import main
+
+    out = tmp_path / "conv"
+    assert main(["convergence", "examples/scenes/uniaxial.toml", "--out", str(out),
+                 "--pairs", "Q4/P0", "--levels", "Q4/P0:s8:later=1"]) == 2
+    assert "--levels 'Q4/P0:s8:later': a series is PAIR[:sK][:EVENTS]" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_each_series_gets_its_own_richardson_estimate_and_the_smaller_band_is_the_reference():
     """Two series of the same pair (f = 1 + c h^0.8 on h = 1/2, 1/4, 1/8; c = 0.4 unrefined
     and 0.05 refined): each is estimated on its own levels (limit 1 for both, exact for the

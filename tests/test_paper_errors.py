@@ -66,6 +66,22 @@ def test_fe_curves_carry_the_calibrated_band(calibrated):
     assert band(_uniaxial(), "pz_sy", [1.0]) is None  # plain columns: no run, no estimate
 
 
+def test_a_landed_run_does_not_take_the_band_of_an_implicit_one(tmp_path, monkeypatch):
+    """The events are part of the discretisation looked up: a landed run finds the landed
+    candidate of its mesh, an implicit run the implicit one, neither the other's."""
+    data = {"paths": {"uniaxial": {"candidates": [
+        _cand({"pz_sy": 0.05}), {**_cand({"pz_sy": 0.01}), "contact_events": "implicit"}]}}}
+    path = tmp_path / "cal.json"
+    path.write_text(json.dumps(data))
+    monkeypatch.setattr(cal, "CALIBRATION_FILE", path)
+    stage = {"kind": "uniaxial", "to_Ez": -0.5}
+    landed = _history(_uniaxial(), stage)
+    implicit = _history(_uniaxial(), stage)
+    implicit.info["scene"]["stepping"]["contact_events"] = "implicit"
+    assert relative_error(landed, "pz_sy") == 0.05
+    assert relative_error(implicit, "pz_sy") == 0.01
+
+
 def test_report_numbers_carry_their_error_and_a_verdict_using_it(calibrated, tmp_path):
     roles = {"uniaxial": _history(_uniaxial(), {"kind": "uniaxial", "to_Ez": -0.5}),
              "isostatic": _history(_path(1.25, 1.90, 0.11),

@@ -46,7 +46,8 @@ def _knobs(scene: dict) -> dict | None:
             "grading": m.get("grading"), "max_increment": st.get("max_increment"),
             "tolerance": st.get("tolerance"),
             "surface_refinement": m.get("surface_refinement",
-                                            KNOB_DEFAULTS["surface_refinement"])}
+                                            KNOB_DEFAULTS["surface_refinement"]),
+            "contact_events": st.get("contact_events", KNOB_DEFAULTS["contact_events"])}
 
 
 def estimate(scene: dict | None) -> dict | None:
@@ -63,7 +64,7 @@ def estimate(scene: dict | None) -> dict | None:
     exact = [c for c in cands if all(knob(c, k) == knobs[k] for k in KNOBS)]
     mesh = [c for c in cands if c.get("role") == "mesh"
             and all(knob(c, k) == knobs[k] for k in ("element", "pressure", "level", "grading",
-                                                     "surface_refinement"))]
+                                                     "surface_refinement", "contact_events"))]
     found = exact or mesh
     if not found:
         return None

@@ -40,7 +40,8 @@ def accuracy_problems(scene) -> list[str]:
         return [f"[accuracy] target: calibrated for a single load path, the scene has "
                 f"{', '.join(kinds)}; give a [mesh] instead"]
     st = scene.stepping
-    fixed = {k: getattr(st, k) for k in ("max_increment", "tolerance") if _given(st, k)}
+    fixed = {k: getattr(st, k) for k in ("max_increment", "tolerance", "contact_events")
+             if _given(st, k)}
     try:
         choice = choose(kinds[0], acc.target, fixed)
     except CalibrationError as exc:
@@ -55,6 +56,7 @@ def accuracy_problems(scene) -> list[str]:
                           surface_refinement=int(k["surface_refinement"]))
     st.max_increment = float(k["max_increment"])
     st.tolerance = float(k["tolerance"])
+    st.contact_events = k["contact_events"]
     st.initial_increment = min(st.initial_increment, st.max_increment)
     acc.choice = record
     return []

@@ -8,7 +8,9 @@ The ladder (:class:`Ladder`) has two parts, every run through
   every mesh level of its list, the scene's grading, step cap and tolerance; a list may be
   given for a surface refinement of its own (``"Q4/P0:s8"``: every level with ``[mesh]
   surface_refinement = 8``, so the surface spacing halves with the level as the interior's
-  does): each such series is a ladder of its own;
+  does) and for contact events held implicitly (``"Q4/P0:s8:implicit"``: ``[stepping]
+  contact_events = "implicit"``, docs/theory.md section 8): each such series is a ladder of its
+  own;
 - the knob ladders, one knob at a time from the scene's own discretisation: the surface grading,
   the surface refinement, the step cap ``max_increment`` and the Newton ``tolerance``.
 
@@ -69,7 +71,9 @@ SURFACES = (1, 2, 4)
 FORMAL_ORDER = {"Q4": 1.0, "Q8": 2.0, "Q9": 2.0, "T3": 1.0, "T6": 2.0}
 # the package's default discretisation (docs/scene.md defaults)
 DEFAULT = {"element": "Q4", "pressure": "P0", "level": 3, "grading": 4.0,
-           "max_increment": 0.01, "tolerance": 1e-8, "surface_refinement": 1}
+           "max_increment": 0.01, "tolerance": 1e-8, "surface_refinement": 1,
+           "contact_events": "land"}
+EVENTS = ("land", "implicit")  # [stepping] contact_events
 FILES = {"runs": "convergence.csv", "estimates": "estimates.csv", "markdown": "convergence.md",
          "plot": "pareto.png", "json": "convergence.json"}
 
@@ -79,7 +83,8 @@ FILES = {"runs": "convergence.csv", "estimates": "estimates.csv", "markdown": "c
 @dataclass(frozen=True)
 class Discretisation:
     """The knobs of one run: element pair, mesh level, grading, step cap, Newton tolerance,
-    surface refinement (``[mesh] surface_refinement``, 1: none)."""
+    surface refinement (``[mesh] surface_refinement``, 1: none) and how contact events are
+    treated (``[stepping] contact_events``)."""
 
     element: str
     pressure: str
@@ -88,6 +93,7 @@ class Discretisation:
     max_increment: float
     tolerance: float
     surface_refinement: int = 1
+    contact_events: str = "land"
 
     @property
     def pair(self) -> str:
@@ -95,15 +101,18 @@ class Discretisation:
 
     @property
     def series(self) -> str:
-        """The pair and, when refined, the surface: "Q4/P0", "Q4/P0:s8" (one mesh ladder)."""
+        """The pair, the surface when refined and the events when implicit: "Q4/P0",
+        "Q4/P0:s8", "Q4/P0:s8:implicit" (one mesh ladder)."""
         s = self.surface_refinement
-        return self.pair if s == 1 else f"{self.pair}:s{s}"
+        return (self.pair + (f":s{s}" if s != 1 else "")
+                + (f":{self.contact_events}" if self.contact_events != "land" else ""))
 
     @property
     def name(self) -> str:
-        s = self.surface_refinement  # unrefined runs keep the names they had before the knob
+        s = self.surface_refinement  # runs keep the names they had before the knobs
         return (f"{self.element}-{self.pressure}_L{self.level}_g{self.grading:g}"
-                f"_cap{self.max_increment:g}_tol{self.tolerance:g}" + (f"_s{s}" if s != 1 else ""))
+                f"_cap{self.max_increment:g}_tol{self.tolerance:g}" + (f"_s{s}" if s != 1 else "")
+                + (f"_{self.contact_events}" if self.contact_events != "land" else ""))
 
     def apply(self, scene: dict) -> dict:
         """``scene`` (a dict) with these knobs set."""
@@ -113,7 +122,8 @@ class Discretisation:
                            ("mesh.level", self.level), ("mesh.grading", self.grading),
                            ("mesh.surface_refinement", self.surface_refinement),
                            ("stepping.max_increment", self.max_increment),
-                           ("stepping.tolerance", self.tolerance)):
+                           ("stepping.tolerance", self.tolerance),
+                           ("stepping.contact_events", self.contact_events)):
             set_key(data, key, value)
         step = data["stepping"]
         step["initial_increment"] = min(step.get("initial_increment", 1e-3), self.max_increment)
@@ -123,13 +133,15 @@ class Discretisation:
     def of(cls, scene: Scene) -> Discretisation:
         m, s = scene.mesh, scene.stepping
         return cls(m.element, m.pressure, int(m.level), float(m.grading),
-                   float(s.max_increment), float(s.tolerance), int(m.surface_refinement))
+                   float(s.max_increment), float(s.tolerance), int(m.surface_refinement),
+                   s.contact_events)
 
 
 @dataclass
 class Ladder:
     """What the study varies (module docstring); ``levels`` per series: "Q4/P0" (the scene's
-    surface refinement) or "Q4/P0:s8" (surface refinement 8)."""
+    surface refinement and contact events), "Q4/P0:s8" (surface refinement 8) or
+    "Q4/P0:s8:implicit", "Q4/P0:implicit" (contact events held implicitly)."""
 
     pairs: tuple = PAIRS
     levels: dict = field(default_factory=lambda: dict(LEVELS))
@@ -148,14 +160,15 @@ class Ladder:
                 out.append((d, role))
 
         for key, levels in self.levels.items():
-            pair, surface = split_series(key)
+            pair, surface, events = split_series(key)
             if tuple(pair.split("/")) not in self.pairs:
                 continue
             element, pressure = pair.split("/")
             s = base.surface_refinement if surface is None else surface
             for level in levels:
                 add(replace(base, element=element, pressure=pressure, level=int(level),
-                            surface_refinement=s), "mesh")
+                            surface_refinement=s, contact_events=events or base.contact_events),
+                    "mesh")
         for g in self.gradings:
             add(replace(base, grading=float(g)), "grading")
         for s in self.surfaces:
@@ -167,14 +180,21 @@ class Ladder:
         return out
 
 
-def split_series(key: str) -> tuple[str, int | None]:
-    """"Q4/P0" -> ("Q4/P0", None); "Q4/P0:s8" -> ("Q4/P0", 8). ValueError when malformed."""
-    pair, sep, surface = key.partition(":")
-    if not sep:
-        return pair, None
-    if not (surface.startswith("s") and surface[1:].isdigit()):
-        raise ValueError(f"{key!r}: a series is PAIR or PAIR:sK, K the surface refinement")
-    return pair, int(surface[1:])
+def split_series(key: str) -> tuple[str, int | None, str | None]:
+    """(pair, surface refinement, contact events) of a series key, None where it does not say:
+    "Q4/P0" -> ("Q4/P0", None, None); "Q4/P0:s8:implicit" -> ("Q4/P0", 8, "implicit").
+    ValueError when malformed."""
+    pair, *parts = key.split(":")
+    surface = events = None
+    for part in parts:
+        if surface is None and events is None and part[:1] == "s" and part[1:].isdigit():
+            surface = int(part[1:])
+        elif events is None and part in EVENTS:
+            events = part
+        else:
+            raise ValueError(f"{key!r}: a series is PAIR[:sK][:EVENTS], K the surface "
+                             f"refinement, EVENTS one of {', '.join(EVENTS)}")
+    return pair, surface, events
 
 
 # -- the quantities ----------------------------------------------------------------------------
@@ -462,8 +482,8 @@ def _mark_front(rows: list[dict], base: Discretisation) -> None:
 
 # -- the files ---------------------------------------------------------------------------------
 
-RUN_COLUMNS = ("run", "role", "pair", "level", "surface_refinement", "grading", "max_increment",
-               "tolerance", "status",
+RUN_COLUMNS = ("run", "role", "pair", "level", "surface_refinement", "contact_events",
+               "grading", "max_increment", "tolerance", "status",
                "cells", "increments", "attempts", "factorisations", "evaluations",
                "wall_time_s", "peak_memory_mib", "error", "error_uncertainty", "pareto",
                "default")
