@@ -492,9 +492,11 @@ def _accuracy_note(scene: Scene) -> str:
     if acc is None or not acc.choice:
         return ""
     c = acc.choice
+    events = c.get("chosen_contact_events", "land")
     return (f" (chosen for [accuracy] target {acc.target:g}: estimated error "
             f"{c['estimated_error']:.3g}, step cap {c['chosen_max_increment']:g}, tolerance "
-            f"{c['chosen_tolerance']:g})")
+            f"{c['chosen_tolerance']:g}" + (f", contact events {events}" if events != "land"
+                                           else "") + ")")
 
 
 def _wall(scene: Scene, label: str) -> str:
@@ -535,7 +537,8 @@ def summary(scene: Scene) -> list[str]:
         f"walls      {', '.join(_wall(scene, w) for w in scene.walls()) or 'none'}",
         "load", *stages,
         f"stepping   increment {st.initial_increment:g} (min {st.min_increment:g}, max "
-        f"{st.max_increment:g}), tolerance {st.tolerance:g}",
+        f"{st.max_increment:g}), tolerance {st.tolerance:g}"
+        + ("; contact events held implicitly" if st.contact_events == "implicit" else ""),
         f"output     history {'yes' if out.history else 'no'}; VTK {'; '.join(vtk) or 'none'}"
         + (f"; revolved with {out.revolve} sectors" if out.revolve else "")
         + ("; checkpoint" if out.checkpoint else ""),

@@ -175,17 +175,18 @@ def test_the_shipped_calibration_comes_from_a_convergence_study():
     assert entry["reference"] and entry["points"]
 
 
-# The shipped calibration (uniaxial to -Ez 0.3 on the compiled core with contact events located
-# on the gap: Q4/P0 levels 1-4, Q4/P0 with surface x8 levels 1-3, Q9/P1 1-2; docs/accuracy.md)
-# has no discretisation estimated within 0.02: the most accurate, Q4/P0 level 3 with surface x8,
-# is at 0.0100 from the extrapolated values, whose own band is 0.0417 (pz at -Ez 0.225 on the x8
-# ladder, 1.7023, 1.6956, 1.6724 for levels 1-3, diverges: the last change, 1.4 %, is the
-# remaining tooth of the contact growing node by node, and a divergent band is three times it).
-# Estimated 0.0517 > 0.02, so the scene is refused with that message; strict, so a calibration
-# that meets 0.02 makes this test pass and the mark must go.
+# The shipped calibration (uniaxial to -Ez 0.3 on the compiled core: Q4/P0 levels 1-4 landed and
+# implicit, Q4/P0 with surface x8 levels 1-3 landed and implicit, Q9/P1 1-2; docs/accuracy.md)
+# has no discretisation estimated within 0.02: the most accurate, Q4/P0 level 3 with surface x8
+# and implicit events, is at 0.0043 from the extrapolated values, whose own band is 0.0397 (pz
+# at -Ez 0.225 on the implicit x8 ladder, 1.7014, 1.6946, 1.6725 for levels 1-3, diverges: the
+# last change, 1.3 %, is the remaining tooth of the contact growing node by node, and a
+# divergent band is three times it). Estimated 0.0440 > 0.02, so the scene is refused with that
+# message; strict, so a calibration that meets 0.02 makes this test pass and the mark must go.
 @pytest.mark.xfail(strict=True, raises=SceneError,
                    reason="no calibrated uniaxial discretisation meets 0.02: the best, Q4/P0 "
-                   "level 3 with surface x8, is estimated at 0.0100 + 0.0417 = 0.0517")
+                   "level 3 with surface x8 and implicit events, is estimated at 0.0043 + "
+                   "0.0397 = 0.0440")
 @pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
 def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
     """The scene asks for 0.02 on the calibrated path and range; every quantity the study
@@ -211,14 +212,15 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
     """What the slow test above meets today, checked in the default run: the refusal names
-    Q4/P0 level 3 with surface x8 and its estimated error (0.0100 + 0.0417 = 0.0517, the
-    shipped calibration)."""
+    Q4/P0 level 3 with surface x8 and implicit events and its estimated error (0.0043 + 0.0397
+    = 0.0440, the shipped calibration)."""
     with pytest.raises(SceneError) as exc:
         Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
                               "accuracy": {"target": 0.02}})
     msg = str(exc.value)
     assert "no calibrated uniaxial discretisation meets 0.02" in msg
-    assert "Q4/P0 level 3, surface_refinement 8" in msg and "estimated at 0.0517" in msg
+    assert "Q4/P0 level 3, surface_refinement 8, contact_events implicit" in msg
+    assert "estimated at 0.044 " in msg
 
 
 def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
@@ -228,13 +230,15 @@ def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
     assert sc.accuracy.choice["estimated_error"] <= 0.3
 
 
-# What `check` says the shipped calibration picks: 0.3 gives Q4/P0 level 1 (0.237); 0.06 gives
-# level 2 with surface x8 (0.0139 + 0.0417 = 0.0556, 125 s), cheaper than level 3 with surface
-# x4 (0.0531, 248 s).
+# What `check` says the shipped calibration picks: 0.3 gives Q4/P0 level 1 with implicit events
+# (0.202 + 0.0397 = 0.241, calibrated at 0.3 s against the landed run's 1.0 s); 0.05 gives
+# level 3 with surface x8 and implicit events (0.0043 + 0.0397 = 0.044, 53 s), cheaper than
+# the same mesh landed (0.048, 181 s).
 @pytest.mark.parametrize("target, told", [
-    ("0.3", "Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: estimated error 0.237"),
-    ("0.06", "Q4/P0, level 2, grading 4, surface x8 (chosen for [accuracy] target 0.06: "
-             "estimated error 0.0556")])
+    ("0.3", "Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: estimated error "
+            "0.241, step cap 0.01, tolerance 1e-08, contact events implicit)"),
+    ("0.05", "Q4/P0, level 3, grading 4, surface x8 (chosen for [accuracy] target 0.05: "
+             "estimated error 0.044, step cap 0.01, tolerance 1e-08, contact events implicit)")])
 def test_check_says_what_the_accuracy_chose(tmp_path, capsys, target, told):
     from powdercompact.cli import main
 
@@ -242,4 +246,6 @@ def test_check_says_what_the_accuracy_chose(tmp_path, capsys, target, told):
     path.write_text(f'[accuracy]\ntarget = {target}\n[[load.stage]]\nkind = "uniaxial"\n'
                     'to_Ez = -0.3\n')
     assert main(["check", str(path)]) == 0
-    assert f"mesh       {told}" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert f"mesh       {told}" in out
+    assert ("; contact events held implicitly" in out) == ("implicit" in told)

@@ -176,6 +176,47 @@ def test_a_series_key_runs_a_mesh_ladder_at_its_own_surface_refinement():
         ("Q4-P0_L3_g4_cap0.01_tol1e-08_s4", "surface_refinement", "Q4/P0:s4", 4)]
 
 
+def test_the_reference_band_is_widened_to_meet_every_other_series_band():
+    """Two series whose claims (extrapolation +- band) do not overlap cannot both hold: the
+    reference (the smaller band) is widened to the nearest edge of the other, |f - f_i| - U_i;
+    a band that already overlaps is kept, and its own GCI is recorded either way. The numbers
+    are the uniaxial study's pz at -Ez = 0.075 (surface x 8: implicit 2.2209 +- 0.0084, landed
+    2.1924 +- 0.0128): widened to 0.0157."""
+    from powdercompact.studies.convergence import _reference
+
+    ref = _reference([_est("Q4/P0:s8", 2.1924, 0.0128), _est("Q4/P0:s8:implicit", 2.2209, 0.0084)])
+    assert ref["q"]["series"] == "Q4/P0:s8:implicit"
+    assert ref["q"]["uncertainty"] == pytest.approx(2.2209 - 2.1924 - 0.0128, rel=1e-12)
+    assert ref["q"]["gci"] == 0.0084
+    assert ref["q"]["relative_uncertainty"] == pytest.approx(0.0157 / 2.2209, rel=1e-9)
+    near = _reference([_est("Q4/P0:s8", 2.2209, 0.0084), _est("Q4/P0:s8:implicit", 2.2150, 0.01)])
+    assert near["q"]["uncertainty"] == 0.0084  # the two bands overlap: nothing to widen
+
+
+def _est(series, f, u, level=3):
+    return {"pair": series.split(":")[0], "series": series, "quantity": "q", "values": (f,),
+            "levels": (level - 2, level - 1, level), "extrapolated": f, "uncertainty": u,
+            "relative_uncertainty": u / f}
+
+
+def test_the_reference_comes_from_the_finest_surface_even_with_a_wider_band():
+    """The uniaxial study's Sz at -Ez = 0.3: the unrefined implicit series (levels 2-4: 0.6550,
+    0.6371, 0.6354, "bounded", band 0.0052) has 4 times fewer surface nodes than level 3 with
+    surface x 8 (0.6444 +- 0.0079), whose band is wider: 16 against 64 in the units of
+    :func:`surface_intervals`, so the x 8 estimate is the reference. Q9/P1 level 2 counts its
+    midside nodes: as many as Q4/P0 level 3."""
+    from powdercompact.studies.convergence import _reference, surface_intervals
+
+    coarse, fine = _est("Q4/P0:implicit", 0.6337, 0.0052, 4), _est("Q4/P0:s8:implicit", 0.6444,
+                                                                   0.0079, 3)
+    assert surface_intervals(coarse) == 16 and surface_intervals(fine) == 64
+    assert surface_intervals(_est("Q9/P1", 1.0, 0.1, 2)) == surface_intervals(_est("Q4/P0", 1.0,
+                                                                                   0.1, 3))
+    ref = _reference([coarse, fine])["q"]
+    assert (ref["series"], ref["extrapolated"], ref["uncertainty"]) == (
+        "Q4/P0:s8:implicit", 0.6444, 0.0079)  # the bands overlap: not widened
+
+
 def test_a_series_key_may_hold_the_contact_events_implicitly():
     """"Q4/P0:s8:implicit" runs its levels with surface x 8 and [stepping] contact_events =
     "implicit" (names ending _s8_implicit), "Q4/P0:implicit" unrefined; the plain series keeps

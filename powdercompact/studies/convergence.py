@@ -20,7 +20,9 @@ the scene ends with a re-loading probe (a compaction stage after an ``unload``),
 of the probe (:func:`yield_stress`: paper, sec. 4.4). Each pair's
 three finest levels give a Richardson estimate per quantity (:mod:`.richardson`: observed order,
 extrapolated value, grid convergence index); the reference of a quantity is the estimate of
-smallest uncertainty over the series (a pair at one surface refinement). Every run's error is
+smallest uncertainty over the series (a pair at one surface refinement and event treatment)
+of the finest surface, its band widened to meet every other series' band
+(:func:`consistent_band`). Every run's error is
 its relative distance to the reference, the largest over the quantities (``error``), and its
 cost the run.json record: wall time, peak memory, increments, attempts, factorisations,
 evaluations.
@@ -58,6 +60,7 @@ from powdercompact.studies.sweeps import (
     value_at,
     write_table,
 )
+from powdercompact.studies.wobble import HALF_WIDTH, SPAN, deviations
 from powdercompact.studies.yield_point import OFFSET, YieldNotFound, yield_point
 
 PAIRS = (("Q4", "P0"), ("Q9", "P1"), ("Q4", "none"))
@@ -287,6 +290,34 @@ def quantities(columns: dict, points: dict, probe: tuple[dict, dict] | None = No
     return out
 
 
+def teeth(columns: dict, points: dict) -> dict[str, float]:
+    """{``COLUMN@Q=V``: the amplitude of the column's saw-tooth around the point, over its
+    value there}: the largest deviation from a local quadratic fit over -Ez +- HALF_WIDTH
+    (:func:`~powdercompact.studies.wobble.deviations`, as the wobble) of the rows within
+    HALF_WIDTH of the point's -Ez and inside the wobble's span (near Ez = 0 the fit misses the
+    curvature of the contact's start, not teeth); nan with too few rows. A value read from a
+    history with teeth is known to no better than their amplitude, however the meshes happen
+    to agree."""
+    out = {}
+    if "Ez" not in columns or not len(columns["Ez"]):
+        return out
+    x = -np.asarray(columns["Ez"], float)  # the fit runs along -Ez, positive in compression
+    for q, targets in points.items():
+        if q not in columns:
+            continue
+        for t in targets:
+            at_ez = -value_at(columns, q, t, "Ez")
+            span = (max(at_ez - HALF_WIDTH, SPAN[0]), min(at_ez + HALF_WIDTH, SPAN[1]))
+            for c in READ_AT.get(q, ()):
+                if c not in columns:
+                    continue
+                dev, _ = deviations(x, columns[c], span=span)
+                at = abs(value_at(columns, q, t, c))
+                out[f"{c}@{q}={t:g}"] = (float(np.max(np.abs(dev))) / at
+                                         if len(dev) and at > 0 else math.nan)
+    return out
+
+
 # -- the study ---------------------------------------------------------------------------------
 
 @dataclass
@@ -375,12 +406,14 @@ def _row(d: Discretisation, role: str, h, points: dict) -> dict:
             "wall_time_s": float(info.get("wall_time_s", h.info.get("wall_time_s", math.nan))),
             "peak_memory_mib": float(info.get("peak_memory_mib") or math.nan),
             "quantities": (quantities(loading_of(h, sc), points, probe_of(h, sc))
-                           if h.status == "completed" else {})}
+                           if h.status == "completed" else {}),
+            "teeth": teeth(loading_of(h, sc), points) if h.status == "completed" else {}}
 
 
 def _estimates(rows: list[dict]) -> list[dict]:
-    """Richardson per series (a pair at one surface refinement) and quantity over its mesh
-    ladder (consecutive levels)."""
+    """Richardson per series (a pair at one surface refinement and event treatment) and
+    quantity over its mesh ladder (consecutive levels), the band no narrower than the teeth of
+    the finest level (:func:`tooth_floor`)."""
     out = []
     for series in dict.fromkeys(r["series"] for r in rows if r["role"] == "mesh"):
         ladder = sorted((r for r in rows if r["role"] == "mesh" and r["series"] == series),
@@ -396,9 +429,22 @@ def _estimates(rows: list[dict]) -> list[dict]:
             e = (richardson(values, ratio, formal) if math.isfinite(ratio)
                  else Estimate(tuple(values), ratio, math.nan, values[-1], math.nan,
                                "insufficient"))
-            out.append({"pair": pair, "series": series, "quantity": q, "levels": levels,
-                        **e.as_dict()})
+            out.append(tooth_floor({"pair": pair, "series": series, "quantity": q,
+                                    "levels": levels, **e.as_dict()},
+                                   ladder[-1].get("teeth", {}).get(q, math.nan)))
     return out
+
+
+def tooth_floor(estimate: dict, tooth: float) -> dict:
+    """``estimate`` with its band at least ``tooth`` (the finest level's relative saw-tooth
+    at the point, :func:`teeth`) times its finest value: where the teeth of three meshes fall
+    at lucky phases their values agree better than any of them is known. The grid convergence
+    index itself is kept as ``gci`` and the floor as ``teeth``."""
+    gci, f1 = estimate["uncertainty"], estimate["values"][-1]
+    band = max(gci, tooth * abs(f1)) if math.isfinite(tooth) and math.isfinite(gci) else gci
+    f = estimate["extrapolated"]
+    return {**estimate, "gci": gci, "teeth": tooth, "uncertainty": band,
+            "relative_uncertainty": band / abs(f) if f else math.nan}
 
 
 def _mixed(estimates: list[dict]) -> list[dict]:
@@ -423,21 +469,50 @@ def undefined(estimates: list[dict]) -> dict[str, str]:
     return out
 
 
+def surface_intervals(estimate: dict) -> int:
+    """Node intervals along the surface of an estimate's finest mesh, up to a constant factor:
+    degree x 2^level x surface refinement (the quarter disk's arc has 2^(level+2) cells)."""
+    pair, surface, _ = split_series(estimate["series"])
+    degree = int(FORMAL_ORDER.get(pair.split("/")[0], 1.0))
+    return degree * 2 ** int(estimate["levels"][-1]) * (surface or 1)
+
+
 def _reference(estimates: list[dict]) -> dict:
     """Per quantity the estimate of smallest relative uncertainty (ties: the first series)
     among the mixed pairs (:func:`_mixed`: the displacement-only element only where the
-    ladder has no mixed pair); none for an :func:`undefined` quantity."""
+    ladder has no mixed pair) whose finest mesh has the finest surface
+    (:func:`surface_intervals`), its band widened to meet every other one's
+    (:func:`consistent_band`); none for an :func:`undefined` quantity.
+
+    The contact's saw-tooth is set by the surface spacing (docs/theory.md section 9): a series
+    with a coarser surface can agree with itself by the phases its teeth fell at, never by
+    being closer to the limit, so it is no reference while a finer one has an estimate.
+    """
     skip = undefined(estimates)
-    ref = {}
+    rivals = {}
     for e in _mixed(estimates):
-        if e["quantity"] in skip:
-            continue
-        u = e["relative_uncertainty"]
-        if not math.isfinite(u):
-            continue
-        if e["quantity"] not in ref or u < ref[e["quantity"]]["relative_uncertainty"]:
-            ref[e["quantity"]] = e
-    return ref
+        if e["quantity"] not in skip and math.isfinite(e["relative_uncertainty"]):
+            rivals.setdefault(e["quantity"], []).append(e)
+    ref = {}
+    for q, es in rivals.items():
+        finest = max(surface_intervals(e) for e in es)
+        ref[q] = min((e for e in es if surface_intervals(e) == finest),
+                     key=lambda e: e["relative_uncertainty"])
+    return {q: consistent_band(e, rivals[q]) for q, e in ref.items()}
+
+
+def consistent_band(ref: dict, others: list[dict]) -> dict:
+    """``ref`` with its band widened until it meets the band of each of ``others``.
+
+    Each series claims the limit lies within its extrapolation +- its band; two claims that do
+    not overlap cannot both hold (their teeth fell at different phases), so the reference's
+    band reaches at least to the nearest edge of every other: max(U, |f - f_i| - U_i). Its
+    own band is kept as ``gci`` when the estimate does not hold one already.
+    """
+    f, u = ref["extrapolated"], ref["uncertainty"]
+    wide = max([u, *(abs(f - o["extrapolated"]) - o["uncertainty"] for o in others)])
+    return {"gci": u, **ref, "uncertainty": wide,
+            "relative_uncertainty": wide / abs(f) if f else math.nan}
 
 
 # Where a quantity falls, not a magnitude: its relative error is in the table, not in a run's
@@ -501,11 +576,12 @@ def runs_table(rows: list[dict]) -> dict[str, list]:
 
 def estimates_table(estimates: list[dict], reference: dict) -> dict[str, list]:
     cols = ("quantity", "series", "levels", "values", "order", "behaviour", "extrapolated",
-            "uncertainty", "relative_uncertainty")
+            "gci", "teeth", "uncertainty", "relative_uncertainty")
     table = {c: [e[c] if c not in ("levels", "values") else
                  " ".join(f"{v:.6g}" if isinstance(v, float) else str(v) for v in e[c])
                  for e in estimates] for c in cols}
-    table["reference"] = [reference.get(e["quantity"]) is e for e in estimates]
+    table["reference"] = [reference.get(e["quantity"], {}).get("series") == e["series"]
+                          for e in estimates]
     return table
 
 
@@ -531,8 +607,9 @@ def _write(out: Path, rows, estimates, reference, base, ladder, points) -> list[
     record = {"scene": base.to_dict(), "points": points, "ladder": asdict(ladder),
               "undefined": gone,
               "reference": {q: {k: e[k] for k in ("pair", "series", "extrapolated",
-                                                  "uncertainty", "relative_uncertainty", "order",
-                                                  "behaviour")}
+                                                  "uncertainty", "relative_uncertainty", "gci",
+                                                  "teeth", "order", "behaviour")
+                                  if k in e}
                             for q, e in reference.items()},
               "runs": [{k: v for k, v in r.items()} for r in rows]}
     with atomic_open(out / FILES["json"], "w", encoding="utf-8") as fh:

@@ -19,10 +19,16 @@ def wobble(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS) -> float:
     """Largest |y_i - q_i(x_i)| / |q_i(x_i)| over the rows with x_i in ``span``, q_i the
     quadratic least-squares fit of (x, y) over |x - x_i| <= half_width. NaN rows are dropped;
     NaN when no row has a window of ``min_rows``."""
+    dev, fit = deviations(x, y, half_width, span, min_rows)
+    return float(np.max(np.abs(dev) / np.abs(fit))) if len(dev) else float("nan")
+
+
+def deviations(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS):
+    """(y_i - q_i(x_i), q_i(x_i)) over the rows of :func:`wobble`, as two arrays."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = np.isfinite(x) & np.isfinite(y)
     x, y = x[ok], y[ok]
-    worst = np.nan
+    dev, fit = [], []
     for xi, yi in zip(x, y, strict=True):
         if not span[0] <= xi <= span[1]:
             continue
@@ -30,9 +36,9 @@ def wobble(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS) -> float:
         if near.sum() < min_rows:
             continue
         c = np.polyfit(x[near] - xi, y[near], 2)  # centred: the fit's value at xi is c[2]
-        dev = abs(yi - c[2]) / abs(c[2])
-        worst = dev if not np.isfinite(worst) else max(worst, dev)
-    return float(worst)
+        dev.append(yi - c[2])
+        fit.append(c[2])
+    return np.asarray(dev), np.asarray(fit)
 
 
 def largest_jump(x, y, span=SPAN) -> float:
