@@ -217,6 +217,28 @@ def test_the_reference_comes_from_the_finest_surface_even_with_a_wider_band():
         "Q4/P0:s8:implicit", 0.6444, 0.0079)  # the bands overlap: not widened
 
 
+def test_the_teeth_at_a_point_are_measured_and_floor_the_band():
+    """A sawtooth of peak-to-peak 0.02 and period 0.01 in -Ez on Sz = 0.5 - Ez (rows every
+    5e-4): around -Ez = 0.15 the rows deviate from their local quadratic fits by up to half of
+    it, 0.01, over Sz there (0.64): 1.56 %, measured within 10 %; a smooth column has none.
+    The floor raises a band below tooth x |f1| to it and keeps a wider one, the GCI recorded."""
+    from powdercompact.studies.convergence import teeth, tooth_floor
+
+    x = np.linspace(0.0, 0.3, 601)
+    saw = (x / 0.01) % 1.0 - 0.5
+    cols = {"Ez": -x, "Sz_sy": 0.5 + x + 0.02 * saw, "pz_sy": 2.0 - x}
+    t = teeth(cols, {"Ez": [-0.15]})
+    assert t["Sz_sy@Ez=-0.15"] == pytest.approx(0.01 / 0.64, rel=0.1)
+    assert t["pz_sy@Ez=-0.15"] == pytest.approx(0.0, abs=1e-12)
+    est = {"values": (0.60, 0.62, 0.64), "extrapolated": 0.65, "uncertainty": 0.001}
+    floored = tooth_floor(est, 0.0156)
+    assert floored["uncertainty"] == pytest.approx(0.0156 * 0.64)
+    assert floored["relative_uncertainty"] == pytest.approx(0.0156 * 0.64 / 0.65)
+    assert floored["gci"] == 0.001 and floored["teeth"] == 0.0156
+    assert tooth_floor({**est, "uncertainty": 0.05}, 0.0156)["uncertainty"] == 0.05
+    assert tooth_floor(est, float("nan"))["uncertainty"] == 0.001
+
+
 def test_a_series_key_may_hold_the_contact_events_implicitly():
     """"Q4/P0:s8:implicit" runs its levels with surface x 8 and [stepping] contact_events =
     "implicit" (names ending _s8_implicit), "Q4/P0:implicit" unrefined; the plain series keeps

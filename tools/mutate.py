@@ -36,6 +36,7 @@ SR = "tests/test_stepping_rules.py"
 CT = "tests/test_contact.py"
 MAT = "tests/test_materials.py::"
 VP = "tests/test_verification_plastic.py"
+CV = "tests/test_convergence.py"
 
 
 @dataclass(frozen=True)
@@ -193,6 +194,18 @@ MUTATIONS = [
       "phi_trial = q_trial - sigma_y\n    plastic = phi_trial > YIELD_TOL * "
       "(sigma_y + H * alpha)\n    # 3.",
       (f"{MAT}test_hardening_law_on_the_uniaxial_path",)),
+    # --- the convergence study's reference (powdercompact/studies/convergence.py) ---
+    M("convergence.reference_any_surface", "powdercompact/studies/convergence.py",
+      "ref[q] = min((e for e in es if surface_intervals(e) == finest),",
+      "ref[q] = min((e for e in es),",
+      (f"{CV}::test_the_reference_comes_from_the_finest_surface_even_with_a_wider_band",)),
+    M("convergence.band_not_widened", "powdercompact/studies/convergence.py",
+      "wide = max([u, *(abs(f - o[\"extrapolated\"]) - o[\"uncertainty\"] for o in others)])",
+      "wide = u",
+      (f"{CV}::test_the_reference_band_is_widened_to_meet_every_other_series_band",)),
+    M("convergence.no_tooth_floor", "powdercompact/studies/convergence.py",
+      "band = max(gci, tooth * abs(f1)) if", "band = max(gci, 0.0 * abs(f1)) if",
+      (f"{CV}::test_the_teeth_at_a_point_are_measured_and_floor_the_band",)),
     M("material.kirchhoff_pressure", "powdercompact/materials/base.py",
       "return self.K * ln / theta, self.K * (1.0 - ln) / theta**2",
       "return self.K * ln, self.K * (1.0 - ln) / theta**2", (UC,)),
