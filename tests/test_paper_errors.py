@@ -63,6 +63,9 @@ def test_fe_curves_carry_the_calibrated_band(calibrated):
     assert relative_error(iso, "pz_sy") == 0.10  # psi = 1.25 pi is the isostatic path
     uncalibrated = _history(_uniaxial(), {"kind": "radial", "to_Er": -0.2})
     assert band(uncalibrated, "pz_sy", [1.0]) is None
+    cylinder = _history(_uniaxial(), {"kind": "uniaxial", "to_Ez": -0.5})
+    cylinder.info["scene"]["geometry"] = {"kind": "cylinder", "section": "plane_strain"}
+    assert relative_error(cylinder, "pz_sy") is None  # the sphere's calibration is not its own
     assert band(_uniaxial(), "pz_sy", [1.0]) is None  # plain columns: no run, no estimate
 
 

@@ -53,8 +53,8 @@ def _knobs(scene: dict) -> dict | None:
 def estimate(scene: dict | None) -> dict | None:
     """{column: relative error, "*": the largest, "match": exact or "same mesh"} of a run's
     scene; None without a calibration of its path and mesh."""
-    if not scene:
-        return None
+    if not scene or scene.get("geometry", {}).get("kind", "sphere") != "sphere":
+        return None  # the calibrations are of the sphere's cell (docs/accuracy.md)
     kind, knobs = path_of(scene), _knobs(scene)
     entry = calibration().get("paths", {}).get(kind) if kind else None
     if entry is None or knobs is None:
