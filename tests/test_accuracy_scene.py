@@ -192,14 +192,31 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
     """The scene asks for 0.02 on the calibrated path and range; every quantity the study
     reads from its history is within 0.02 (relative) of the calibration's Richardson
     extrapolation."""
+    _within_target(0.02, tmp_path)
+
+
+def test_a_target_of_006_gives_quantities_within_006_of_the_converged_values(tmp_path):
+    """What the shipped calibration can meet, end to end in the default run: 0.06 picks Q4/P0
+    level 1 with surface x8 and implicit events (estimated 0.0173 + 0.0397 = 0.057, calibrated
+    at 2.2 s); run from the scene, every quantity is within 0.06 of the extrapolated values,
+    and the largest distance is the calibration's measured error (the run is deterministic)."""
+    choice, worst = _within_target(0.06, tmp_path)
+    assert (choice["chosen_level"], choice["chosen_surface_refinement"],
+            choice["chosen_contact_events"]) == (1, 8, "implicit")
+    assert max(worst.values()) == pytest.approx(choice["measured_error"], rel=1e-3)
+
+
+def _within_target(target, tmp_path):
+    """(choice, {quantity: relative distance from the calibration's extrapolation}) of a
+    uniaxial scene asking for ``target``, its run asserted within it."""
     from powdercompact.runner import run_scene
     from powdercompact.studies.convergence import quantities
 
     entry = shipped()["paths"]["uniaxial"]
     data = {"load": {"stage": [{"kind": "uniaxial", **entry["stop"]}]},
-            "accuracy": {"target": 0.02}}
+            "accuracy": {"target": target}}
     sc = Scene.model_validate(data)
-    assert sc.accuracy.choice["estimated_error"] <= 0.02
+    assert sc.accuracy.choice["estimated_error"] <= target
     h = run_scene(sc, tmp_path / "run")
     got = quantities(h.columns, entry["points"])
     worst = {}
@@ -207,7 +224,8 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
         worst[q] = abs(got[q] - ref["extrapolated"]) / abs(ref["extrapolated"])
     print(sc.accuracy.choice, worst)
     # a quantity the run did not produce (nan) fails as surely as one too far off
-    assert all(math.isfinite(v) and v <= 0.02 for v in worst.values()), worst
+    assert all(math.isfinite(v) and v <= target for v in worst.values()), worst
+    return sc.accuracy.choice, worst
 
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
