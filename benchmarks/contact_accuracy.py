@@ -4,12 +4,15 @@ mesh-converged values (docs/theory.md section 9, "Accuracy against the mesh-conv
     python benchmarks/contact_accuracy.py RUN_L1 RUN_L2 RUN_L3     # measure finished runs
     python benchmarks/contact_accuracy.py --run K OUT_DIR          # run levels 1-3 first
     python benchmarks/contact_accuracy.py --implicit --levels 2,3,4 --run K OUT_DIR
+    python benchmarks/contact_accuracy.py --trend RUN_L1 RUN_L2 RUN_L3   # on the local fits
 
 ``--run`` runs examples/scenes/uniaxial.toml at levels 1, 2, 3 (or ``--levels``) with ``[mesh]
 surface_refinement = K`` into OUT_DIR/L1, L2, L3 (as benchmarks/wobble.py --run does, with
 ``--implicit`` as its flag of that name), then measures them. Prints one Markdown row per
 quantity: the values coarse to fine, the estimate's behaviour and observed order, the
-extrapolated value, the finest value's distance to it and its error band.
+extrapolated value, the finest value's distance to it and its error band. ``--trend`` reads
+each value from the history's local quadratic fit (``studies.wobble.trend_at``) instead of its
+rows.
 """
 
 from __future__ import annotations
@@ -30,7 +33,9 @@ def history(run_dir: Path) -> dict:
 
 
 def main(argv: list[str]) -> None:
-    events, levels = "land", (1, 2, 3)
+    events, levels, trend = "land", (1, 2, 3), False
+    if argv[:1] == ["--trend"]:
+        trend, argv = True, argv[1:]
     if argv[:1] == ["--implicit"]:
         events, argv = "implicit", argv[1:]
     if argv[:1] == ["--levels"]:
@@ -41,7 +46,7 @@ def main(argv: list[str]) -> None:
         for level in levels:
             run(k, out / f"L{level}", "uniaxial", level, events)
             argv.append(str(out / f"L{level}"))
-    rows = accuracy([history(Path(d)) for d in argv])
+    rows = accuracy([history(Path(d)) for d in argv], trend=trend)
     names = ", ".join(str(v) for v in levels)
     print(f"| quantity | -Ez | levels {names} | behaviour | order | extrapolated | "
           "finest off it | band |")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from powdercompact.studies.wobble import contact_wobble, largest_jump, wobble
 
@@ -50,3 +51,23 @@ def test_contact_wobble_reads_history_columns_against_minus_ez():
     assert w["pz_sy"] < 1e-12 and w["Sz_sy"] < 1e-12 and w["Sm_sy"] < 1e-12
     assert w["a_R0"] < 1e-3
     assert np.isclose(w["pz_jump"], 1e-3 / (3.0 - 0.479))  # the last pair: smallest pz
+
+
+def test_the_trend_at_a_point_is_the_curve_without_its_teeth():
+    """trend_at on q = 0.5 + x - 2 x^2 sampled every 2.5e-4: q(0.15) to 1e-7 (the linear
+    interpolation between rows errs by h^2 |q''| / 8 = 3e-8), also with 50 extra rows bunched
+    near 0.14 (the fit is weighted by strain, not by rows); with a zero-mean sawtooth of size
+    0.02 and period 0.005 or 0.01 added, q(0.15) to within 2.5 % of the tooth's size (linear
+    interpolation across each drop shifts its mean by half a row spacing over the period)."""
+    from powdercompact.studies.wobble import trend_at
+
+    x = np.linspace(0.0, 0.3, 1201)
+    q = 0.5 + x - 2.0 * x**2
+    exact = 0.5 + 0.15 - 2.0 * 0.15**2
+    assert trend_at(x, q, 0.15) == pytest.approx(exact, abs=1e-7)
+    bunched = np.sort(np.concatenate([x[::10], 0.14 + 0.001 * np.linspace(0.01, 0.99, 50)]))
+    assert trend_at(bunched, 0.5 + bunched - 2.0 * bunched**2, 0.15) == pytest.approx(
+        exact, abs=1e-5)
+    for period in (0.005, 0.01):
+        saw = (x / period) % 1.0 - 0.5
+        assert abs(trend_at(x, q + 0.02 * saw, 0.15) - exact) <= 0.025 * 0.02

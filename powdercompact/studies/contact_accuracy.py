@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from powdercompact.studies.convergence import FORMAL_ORDER, quantities
 from powdercompact.studies.richardson import richardson
+from powdercompact.studies.wobble import trend_at
 
 STRAINS = (0.05, 0.1, 0.2, 0.3, 0.5)  # -Ez where the quantities are read (issue 11)
 COLUMNS = ("pz_sy", "Sz_sy", "a_R0")
@@ -25,11 +28,13 @@ def points() -> dict:
     return {"Ez": [-s for s in STRAINS]}
 
 
-def accuracy(histories, element: str = "Q4") -> list[dict]:
+def accuracy(histories, element: str = "Q4", trend: bool = False) -> list[dict]:
     """One row per column and strain: the values coarse to fine, the estimate's behaviour and
     observed order, the extrapolated value, the finest value's distance to it (``distance``)
-    and its relative error band (``band``); ``histories`` coarse to fine, refined by 2."""
-    read = [quantities(h, points()) for h in histories]
+    and its relative error band (``band``); ``histories`` coarse to fine, refined by 2.
+    ``trend``: each value read from the history's local fit (:func:`~.wobble.trend_at`)
+    instead of its rows."""
+    read = [_trends(h) if trend else quantities(h, points()) for h in histories]
     rows = []
     for column in COLUMNS:
         for s in STRAINS:
@@ -41,3 +46,9 @@ def accuracy(histories, element: str = "Q4") -> list[dict]:
                          "distance": abs(f1 - ext) / abs(ext) if ext else math.nan,
                          "band": est.relative_uncertainty})
     return rows
+
+
+def _trends(h) -> dict:
+    """The quantities of ``quantities`` read from the local fits of the history ``h``."""
+    x = -np.asarray(h["Ez"], float)
+    return {f"{c}@Ez={-s:g}": trend_at(x, h[c], s) for c in COLUMNS for s in STRAINS}

@@ -41,6 +41,21 @@ def deviations(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS):
     return np.asarray(dev), np.asarray(fit)
 
 
+def trend_at(x, y, x0, half_width=HALF_WIDTH, samples=2001) -> float:
+    """The value at x0 of the quadratic least-squares fit to the history (x, y), taken as
+    linear between rows, over |x - x0| <= half_width (clipped to the rows' range): the curve
+    without its saw-tooth, weighted by strain rather than by rows, so rows bunched at the contact
+    events do not pull it. NaN rows are dropped."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    order = np.argsort(x)
+    x, y = x[order], y[order]
+    s = np.linspace(max(x0 - half_width, x[0]), min(x0 + half_width, x[-1]), samples)
+    c = np.polyfit(s - x0, np.interp(s, x, y), 2)  # centred: the value at x0 is c[2]
+    return float(c[2])
+
+
 def largest_jump(x, y, span=SPAN) -> float:
     """Largest |y_(i+1) - y_i| / |y_i| between successive rows with both x in ``span``."""
     x, y = np.asarray(x, float), np.asarray(y, float)
