@@ -397,6 +397,8 @@ def _row(d: Discretisation, role: str, h, points: dict) -> dict:
     info = _run_json(h) or h.info
     counters = info.get("counters", {})
     sc = info.get("scene")
+    done = h.status == "completed"
+    loading = loading_of(h, sc) if done else {}
     return {"run": d.name, "role": role, **asdict(d), "pair": d.pair, "series": d.series,
             "status": h.status,
             "cells": _cells(sc) if sc else -1,
@@ -405,9 +407,8 @@ def _row(d: Discretisation, role: str, h, points: dict) -> dict:
             "evaluations": int(counters.get("evaluations", -1)),
             "wall_time_s": float(info.get("wall_time_s", h.info.get("wall_time_s", math.nan))),
             "peak_memory_mib": float(info.get("peak_memory_mib") or math.nan),
-            "quantities": (quantities(loading_of(h, sc), points, probe_of(h, sc))
-                           if h.status == "completed" else {}),
-            "teeth": teeth(loading_of(h, sc), points) if h.status == "completed" else {}}
+            "quantities": quantities(loading, points, probe_of(h, sc)) if done else {},
+            "teeth": teeth(loading, points) if done else {}}
 
 
 def _estimates(rows: list[dict]) -> list[dict]:

@@ -25,9 +25,7 @@ def wobble(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS) -> float:
 
 def deviations(x, y, half_width=HALF_WIDTH, span=SPAN, min_rows=MIN_ROWS):
     """(y_i - q_i(x_i), q_i(x_i)) over the rows of :func:`wobble`, as two arrays."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    x, y = x[ok], y[ok]
+    x, y = _finite_rows(x, y)
     dev, fit = [], []
     for xi, yi in zip(x, y, strict=True):
         if not span[0] <= xi <= span[1]:
@@ -46,14 +44,19 @@ def trend_at(x, y, x0, half_width=HALF_WIDTH, samples=2001) -> float:
     linear between rows, over |x - x0| <= half_width (clipped to the rows' range): the curve
     without its saw-tooth, weighted by strain rather than by rows, so rows bunched at the contact
     events do not pull it. NaN rows are dropped."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    x, y = x[ok], y[ok]
+    x, y = _finite_rows(x, y)
     order = np.argsort(x)
     x, y = x[order], y[order]
     s = np.linspace(max(x0 - half_width, x[0]), min(x0 + half_width, x[-1]), samples)
     c = np.polyfit(s - x0, np.interp(s, x, y), 2)  # centred: the value at x0 is c[2]
     return float(c[2])
+
+
+def _finite_rows(x, y):
+    """(x, y) as float arrays without the rows where either is NaN or infinite."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    ok = np.isfinite(x) & np.isfinite(y)
+    return x[ok], y[ok]
 
 
 def largest_jump(x, y, span=SPAN) -> float:
