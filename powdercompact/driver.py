@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from powdercompact.cells.measures_2d import friction_measures as _friction_measures
 from powdercompact.errors import SolverFailure
 from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.contact_events import deepest_entry, locate_contact
@@ -24,7 +25,6 @@ from powdercompact.solver.linear import default_solver
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions, run_steps
 from powdercompact.solver.wall_control import unload
-from powdercompact.unitcell import friction_measures as _friction_measures
 
 log = logging.getLogger(__name__)
 
@@ -116,7 +116,7 @@ def initial_cell(model) -> CellState:
 
 
 def friction_measures(model, history, results) -> dict:
-    """The unit-cell measures of friction (unitcell.friction_measures) for ``model``."""
+    """The unit-cell measures of friction (measures_2d.friction_measures) for ``model``."""
     sy = getattr(model.material, "sigma_y", None) or 1.0
     volume = getattr(model, "volume", 1.0)
     return _friction_measures(model.R0, sy, volume, history, results)

@@ -7,11 +7,11 @@ homogeneous upsetting of a perfectly plastic cylinder, and the zero-load point o
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import Isostatic, Uniaxial, Unload, stop_rule
 from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh import QuarterDisk, Rectangle
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.fields import cauchy_stress, current_weights
 from powdercompact.solver.stepping import StepOptions
 
@@ -31,7 +31,7 @@ def test_hertz_contact_radius_follows_the_load():
 
     Elastic sphere between rigid flats (one contact of the quadrant), small strain. The mesh is
     graded strongly to the pole (level 4, grading 40: pole edge 0.0025 R0) so that the contact
-    holds 5-20 surface nodes; a is measured between nodes from the gap (unitcell.contact_extent).
+    holds 5-20 surface nodes; a is measured between nodes from the gap (measures_2d.contact_extent).
     """
     model = UnitCellModel(QuarterDisk(level=4, grading=40.0), LinearElastic(E, NU),
                           walls=("top",), strain="small", pressure="none")

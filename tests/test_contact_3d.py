@@ -20,6 +20,7 @@ import pytest
 
 from powdercompact.assembly.loads import face_load, normal_pressure
 from powdercompact.assembly.system import MechanicalSystem
+from powdercompact.cells.measures_2d import contact_extent
 from powdercompact.contact import PlaneWall
 from powdercompact.elements import get_family
 from powdercompact.materials import J2, LinearElastic
@@ -27,7 +28,6 @@ from powdercompact.mesh import Box, SphereOctant
 from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.constraints import Constraints, normal_frame
 from powdercompact.solver.newton import NewtonOptions
-from powdercompact.unitcell import contact_extent
 
 SY, E_CUBE = 1.0, 1000.0
 
@@ -157,7 +157,7 @@ def test_turned_cube_upset_by_turned_wall_matches_the_aligned_one():
 
 def meridian_extent(mesh, x, wall, held, plane, along):
     """Contact half-width along the surface meridian in the plane x_plane = 0, the coordinate
-    ``along`` measured from the pole (unitcell.contact_extent: g^(2/3) to zero)."""
+    ``along`` measured from the pole (measures_2d.contact_extent: g^(2/3) to zero)."""
     ns = mesh.node_sets
     nodes = np.intersect1d(ns["surface"], ns[f"{'xyz'[plane]}0"])
     nodes = nodes[np.argsort(x[nodes, along])]

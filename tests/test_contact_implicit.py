@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 import powdercompact.driver as driver_module
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import LinearElastic
 from powdercompact.mesh import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.scene import Scene
 from powdercompact.scene.stepping import Stepping
 from powdercompact.solver.active_set import solve_with_contact

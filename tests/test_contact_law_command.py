@@ -119,7 +119,7 @@ def test_the_tables_are_the_runs_columns_with_the_laws_beside(tmp_path):
 
 def test_the_cubic_tables_take_each_walls_columns():
     """The simple cubic cell's z and x contacts: each wall's approach, force and pressure, and
-    the equivalent radius from the octant's patch share A_A0 = a^2 / 4 (cubiccell.measures:
+    the equivalent radius from the octant's patch share A_A0 = a^2 / 4 (measures_3d.measures:
     pi a^2 / 4 over pi R0^2), here a = 0.3 from A_A0 = 0.0225."""
     from powdercompact.studies.contact_law import contact_table
 
@@ -308,7 +308,7 @@ def read_spec_text(text):
 
 
 @pytest.mark.parametrize(("array", "path", "ez", "closed_form"), [
-    # the neighbour's centre c = m L0 e^E, delta = 1 - |c| / 2 (cubiccell.lattice_measures)
+    # the neighbour's centre c = m L0 e^E, delta = 1 - |c| / 2 (measures_3d.lattice_measures)
     ("bcc", "closed_die", -0.1, 1.0 - math.sqrt((2.0 + math.exp(-0.2)) / 3.0)),
     ("bcc", "isostatic", -0.1, 1.0 - math.exp(-0.1)),
     # FCC: the (1,1,0) planes stay (Ex = Ey = 0), the (1,0,1) and (0,1,1) ones move

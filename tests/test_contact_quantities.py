@@ -12,17 +12,17 @@ import math
 import numpy as np
 import pytest
 
+from powdercompact.cells.measures_2d import edge_position, free_surface, revolved_area
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.io.history import read_history
 from powdercompact.loadpaths import ClosedDie, Uniaxial, stop_rule
 from powdercompact.loadpaths.stops import delta_of_ez, ez_of_delta
 from powdercompact.materials import J2
 from powdercompact.mesh import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.history import history_columns
 from powdercompact.runner import run_scene
 from powdercompact.scene import Scene, SceneError
-from powdercompact.unitcell import edge_position, free_surface, revolved_area
 
 E, NU, SY = 1000.0, 0.3, 1.0
 A0 = 4.0 * math.pi
@@ -288,7 +288,7 @@ def test_uniaxial_delta_rule_reaches_the_same_state_as_to_ez():
 
 def test_the_cubic_cell_writes_each_walls_force_and_approach(tmp_path):
     """Proportional straining of the level-0 octant (psi_pi = 1.35: Ex = Ey != Ez): delta_k =
-    1 - e^(E_k), and F_k = 4 Sigma_k L_m L_n / (sigma_y R0^2) (cubiccell: Sigma_k = F_k octant /
+    1 - e^(E_k), and F_k = 4 Sigma_k L_m L_n / (sigma_y R0^2) (measures_3d: Sigma_k = F_k octant /
     (L_m L_n), four octants per wall), with R0 = 2 and sigma_y = 2 so a missing division shows."""
     scene = Scene.model_validate({
         "geometry": {"kind": "sphere3d", "radius": 2.0}, "mesh": {"level": 0},
@@ -359,7 +359,7 @@ def test_patch_area_is_the_held_nodes_share_of_the_projected_faces():
     integrates to A/4 on a parallelogram), all four the whole; with every surface node held,
     the level-0 octant's faces projected on z = 0 cover the polygon of its equator nodes (the
     shoelace area, written out here) to 1e-12."""
-    from powdercompact.cubiccell import patch_area
+    from powdercompact.cells.measures_3d import patch_area
     from powdercompact.mesh.octant import SphereOctant
 
     x = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0], [0.0, 1.0, 1.0]])
@@ -477,7 +477,7 @@ def test_the_octants_free_surface_before_contact_converges_to_the_sphere():
     """No held node: psi_free = 1 exactly; the octant's faces (corner quadrilaterals) fall
     short of the sphere's 4 pi R0^2 by O(h^2), a quarter per level once asymptotic (measured
     1.06e-2, 2.69e-3, 6.74e-4 at levels 1, 2, 3: ratios 3.93, 3.98), to 3 %."""
-    from powdercompact.cubiccell import free_surface_3d
+    from powdercompact.cells.measures_3d import free_surface_3d
     from powdercompact.mesh.octant import SphereOctant
 
     deficit = []
@@ -496,7 +496,7 @@ def test_the_octants_free_surface_lies_between_its_untouched_and_partly_held_fac
     with no held corner and at most that of the faces not wholly held (each face's free part
     is the integral of 1 - sum of its held nodes' N_a), areas over A0 of the eight octants;
     psi_free falls over every 0.05 of density, and below 0.5 at density 0.95."""
-    from powdercompact.cubiccell import patch_area
+    from powdercompact.cells.measures_3d import patch_area
 
     model, rows = impinged_cube
     faces = model.mesh.face_sets["surface"]

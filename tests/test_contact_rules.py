@@ -16,12 +16,12 @@ Level-1 sphere (Q4/P0, finite strain): a few seconds per run.
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.errors import SolverFailure
 from powdercompact.loadpaths import Isostatic, Uniaxial, Unload, stop_rule
 from powdercompact.materials import J2
 from powdercompact.mesh import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.solver import active_set
 from powdercompact.solver.newton import NewtonResult
 from powdercompact.solver.stepping import StepOptions, run_steps

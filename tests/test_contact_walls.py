@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from powdercompact.assembly.system import MechanicalSystem
+from powdercompact.cells.measures_2d import contact_extent
 from powdercompact.contact import CylinderWall, PlaneWall, SphereWall, flat_wall
 from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh import Rectangle
@@ -29,7 +30,6 @@ from powdercompact.observers.fields import contact_pressure, tributary_areas
 from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.constraints import Constraints
 from powdercompact.solver.newton import NewtonOptions
-from powdercompact.unitcell import contact_extent
 
 # the floors of UnitCellModel (1e-5 E R0^2, 1e-6 R0) for E = 1000, R0 = 1
 OPTIONS = NewtonOptions(tol=1e-10, force_floor=1e-2, length_floor=1e-6)
@@ -191,7 +191,7 @@ def test_a_rigid_cylinder_on_an_elastic_block_follows_hertz():
     the quadrant's force (the symmetry plane halves the contact), b = 0.027-0.050 of the block
     (13-25 cells across the half-width). Bound 2 %; measured: b within 0.60 %, p0 within
     0.78 %. With b / h = 6 (h the cell size) the half-width was off by 3.1 %: the edge
-    estimate between nodes (unitcell.contact_extent) needs about ten cells. The VTK
+    estimate between nodes (measures_2d.contact_extent) needs about ten cells. The VTK
     contact_pressure field against p0 sqrt(1 - x^2 / b^2) (Johnson section 4.3), in units of p0:
     within 1.02 % over x <= 0.9 b, 5.11 % anywhere; bounds 3 % and 7 %. About 14 s."""
     rows, p, r = _indent(CylinderWall, "plane_strain", [1.6e-3, 2.5e-3, 3.6e-3, 4.9e-3])

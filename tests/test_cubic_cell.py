@@ -1,4 +1,4 @@
-"""The simple cubic cell in 3D (cubicmodel.CubicCellModel, cubiccell.measures, scenes with
+"""The simple cubic cell in 3D (model_3d.CubicCellModel, measures_3d.measures, scenes with
 ``[geometry] kind = "sphere3d"``); numbers in docs/theory.md section 11 ("The simple cubic cell").
 
 1. The scene: defaults (array simple_cubic, section 3d, H8/P0) and field-named errors.
@@ -15,12 +15,12 @@ import math
 import numpy as np
 import pytest
 
-from powdercompact.cubiccell import FROM_PATH
+from powdercompact.cells.measures_2d import density_at
+from powdercompact.cells.measures_3d import FROM_PATH
 from powdercompact.loadpaths.paths import ClosedDie, Isostatic, Proportional, Uniaxial
 from powdercompact.loadpaths.stops import stop_rule
 from powdercompact.runner.build import build_model
 from powdercompact.scene import Scene, SceneError
-from powdercompact.unitcell import density_at
 
 MATERIAL = {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0}
 

@@ -1,4 +1,4 @@
-"""The 3D cell's measures (cubiccell.measures through CubicCellModel) on a homogeneous box.
+"""The 3D cell's measures (measures_3d.measures through CubicCellModel) on a homogeneous box.
 
 As tests/test_unitcell_closed_form.py does for the 2D cell: the box [0, R0]^3 (2 x 2 x 2 H8/P0,
 its faces x = R0, y = R0, z = R0 the "surface" under the three walls, its corners (R0, 0, 0),
@@ -10,11 +10,11 @@ principal frame; de Souza Neto, Peric & Owen 2008, Box 14.3):
     sigma = tau / J, J = exp(Ex + Ey + Ez).
 
 Every face node is held, so each wall's octant force is F_k = -sigma_kk L_m L_n, and
-(cubiccell's module docstring): S_k = F_k / (L_m L_n) = -sigma_kk, L_k (the whole wall) = 4 F_k,
+(measures_3d's module docstring): S_k = F_k / (L_m L_n) = -sigma_kk, L_k (the whole wall) = 4 F_k,
 density = R0^3 / (Lx Ly Lz), E_k = ln(L_k / R0). The patch's semi-axes are measured on the
 meridians: on a flat face the last held node is the face's edge and the next open node lies at
 the same coordinate, so a_m = L_m: the patch has reached its face's edge and is measured
-(cubiccell.patch_area: the held face, L_m L_n), so A_k / (pi R0^2) = L_m L_n / pi,
+(measures_3d.patch_area: the held face, L_m L_n), so A_k / (pi R0^2) = L_m L_n / pi,
 p_k = F_k / (L_m L_n) = S_k, a = sqrt(4 Lx Ly / pi),
 b = (sqrt(4 Ly Lz / pi) + sqrt(4 Lx Lz / pi)) / 2,
 Sr = (Sx + Sy) / 2, Sm = (Sx + Sy + Sz) / 3, S = Sz - Sr, As = 2 (Ax + Ay + Az) / (pi R0^2).
@@ -32,7 +32,7 @@ import math
 import numpy as np
 import pytest
 
-from powdercompact.cubicmodel import CubicCellModel
+from powdercompact.cells.model_3d import CubicCellModel
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import ClosedDie, Uniaxial, stop_rule
 from powdercompact.materials import J2
@@ -80,7 +80,7 @@ def _expected(Ex, Ey, Ez, walls):
         out[f"S{k}"] = S
         out[f"L{k}"] = 4.0 * S * L[m] * L[n]
         # a held face is wholly in contact: the patch has reached its edges, and is measured
-        # (cubiccell.patch_area: the face itself), p = F / area = S, a = sqrt(4 area / pi)
+        # (measures_3d.patch_area: the face itself), p = F / area = S, a = sqrt(4 area / pi)
         out[f"p{k}"] = S if held else 0.0
         out[f"A{k}_A0"] = L[m] * L[n] / math.pi if held else 0.0  # 4 octants over 4 pi R0^2
         if held:
@@ -146,7 +146,7 @@ def test_a_lattice_cell_with_no_contact_has_strains_and_density_and_nothing_else
     held node: E_k = ln(L_k / L0), density = 2 x 0.5 / (1.2 x 1.1 x 1.0) for a meshed octant of
     volume 0.5; every stress, contact count, area, radius and pressure 0 (no contact is no
     pressure, not an undefined one)."""
-    from powdercompact.cubiccell import LATTICES, lattice_measures
+    from powdercompact.cells.measures_3d import LATTICES, lattice_measures
 
     lat = LATTICES["bcc"]
     L = np.array([1.2, 1.1, 1.0])
@@ -167,7 +167,7 @@ def test_a_lattice_cell_with_no_contact_has_strains_and_density_and_nothing_else
 def test_the_initial_density_of_each_array_is_its_closed_form():
     """Touching spheres in a cube of side 2 L0: pi / 6 (simple cubic, L0 = 1), pi sqrt(3) / 8
     (BCC, L0 = 2 / sqrt 3, 2 per cube), pi / (3 sqrt 2) (FCC, L0 = sqrt 2, 4 per cube)."""
-    from powdercompact.cubiccell import initial_density
+    from powdercompact.cells.measures_3d import initial_density
 
     assert initial_density("simple_cubic") == pytest.approx(math.pi / 6.0, rel=1e-15)
     assert initial_density("bcc") == pytest.approx(math.pi * math.sqrt(3.0) / 8.0, rel=1e-15)
@@ -181,8 +181,8 @@ def test_the_pressure_asymmetry_is_the_first_moment_in_the_contact_plane():
     of force 1, one at c / 2 and one at c / 2 + 0.2 e_x; the latter's offset within the plane
     is 0.2 (e_x - n (n . e_x)) = 0.2 (2, -1, -1) / 3, of length 0.2 sqrt(6) / 3; over the force
     2 and the radius sqrt(area / pi) = 0.5: m = 0.2 sqrt(6) / 3 = 0.1633."""
+    from powdercompact.cells.measures_3d import pressure_asymmetry
     from powdercompact.contact.wall import LatticePlaneWall
-    from powdercompact.cubiccell import pressure_asymmetry
 
     wall = LatticePlaneWall("n111", np.arange(2), (1.0, 1.0, 1.0), (1.0, 1.0, 1.0))
     xs = np.array([[0.5, 0.5, 0.5], [0.7, 0.5, 0.5]])
@@ -195,11 +195,11 @@ def test_the_pressure_asymmetry_is_the_first_moment_in_the_contact_plane():
 
 
 def test_a_contact_line_is_ordered_by_the_angle_from_the_contact_point_at_any_radius():
-    """cubiccell.contact_lines on a sphere of radius 2 (not 1: the angle is taken from the
+    """measures_3d.contact_lines on a sphere of radius 2 (not 1: the angle is taken from the
     unit vectors): five surface nodes on the meridian z = 0 from (2, 0, 0) to (0, 2, 0), numbered
     out of order; the contact point along x is held by the planes y = 0 and z = 0, and only
     z = 0 holds three or more of them: one half-line, ordered 0, 22.5, 45, 67.5, 90 degrees."""
-    from powdercompact.cubiccell import contact_lines
+    from powdercompact.cells.measures_3d import contact_lines
 
     deg = np.radians([45.0, 90.0, 0.0, 67.5, 22.5])
     X = 2.0 * np.stack([np.cos(deg), np.sin(deg), np.zeros(5)], axis=1)
@@ -212,7 +212,7 @@ def test_the_arrays_have_their_coordination_numbers_and_the_octant_its_share():
     """Nearest neighbours 6 (simple cubic), 8 (BCC), 12 (FCC), second neighbours 6 along the
     cube axes (Kittel, Introduction to Solid State Physics, ch. 1, table 2); the octant holds
     count / 8 contacts of a family over its planes there: 6 / (8 x 3), 8 / 8, 12 / (8 x 3)."""
-    from powdercompact.cubiccell import LATTICES
+    from powdercompact.cells.measures_3d import LATTICES
 
     assert {k: v.count for k, v in LATTICES.items()} == {
         "simple_cubic": {"nearest": 6}, "bcc": {"nearest": 8, "second": 6},
@@ -235,8 +235,8 @@ def test_one_held_bcc_contact_gives_its_count_area_radius_and_pressure():
     """BCC, the n111 wall holding one node with lambda = 1 and a contact radius 0.2: the octant
     holds the whole of that contact's share (8 / 8), so n1 = 8 contacts per particle, a1 = 0.2,
     A1 / (4 pi) = 8 pi 0.04 / (4 pi) = 0.08, p1 = 1 / (pi 0.04) = 7.958."""
+    from powdercompact.cells.measures_3d import LATTICES, lattice_measures
     from powdercompact.contact.wall import LatticePlaneWall
-    from powdercompact.cubiccell import LATTICES, lattice_measures
 
     lat = LATTICES["bcc"]
     L = np.full(3, lat.half_side)
@@ -252,11 +252,11 @@ def test_one_held_bcc_contact_gives_its_count_area_radius_and_pressure():
 
 
 def test_a_contact_with_no_surface_line_through_it_has_radius_zero():
-    """cubiccell.contact_radius over the lines through the contact point: with none (a mesh
+    """measures_3d.contact_radius over the lines through the contact point: with none (a mesh
     with no surface nodes on the planes through the line of centres) there is no edge to
     measure and the radius is 0, not an arbitrary length."""
+    from powdercompact.cells.measures_3d import LATTICES, contact_radius
     from powdercompact.contact.wall import LatticePlaneWall
-    from powdercompact.cubiccell import LATTICES, contact_radius
 
     lat = LATTICES["bcc"]
     wall = LatticePlaneWall("n111", np.arange(3), np.full(3, lat.half_side), (1.0, 1.0, 1.0))

@@ -1,4 +1,4 @@
-"""Unit-cell measures under a curved top wall (unitcell.bounded_volume, ContactWall.cell_gap).
+"""Unit-cell measures under a curved top wall (measures_2d.bounded_volume, ContactWall.cell_gap).
 
 Checked:
 - The cap a sphere (cylinder) holds above its tangent plane over 0 <= r <= R, the closed form
@@ -32,13 +32,13 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
+from powdercompact.cells.measures_2d import bounded_volume, contact_extent
 from powdercompact.cli import main
 from powdercompact.contact import CylinderWall, PlaneWall, SphereWall
 from powdercompact.contact.wall import SERIES_T, circle_cell_gap
 from powdercompact.runner import run_scene
 from powdercompact.runner.build import build_model
 from powdercompact.scene import Scene
-from powdercompact.unitcell import bounded_volume, contact_extent
 
 # a J2 sphere (level 1, the unrefined surface and landed events its numbers were recorded on)
 # under a curved top wall; closed die, finite strain: about 2 s a run

@@ -24,13 +24,13 @@ import numpy as np
 import pytest
 
 from powdercompact.assembly.system import MechanicalSystem
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.cli import main
 from powdercompact.contact import Friction, PlaneWall, SphereWall
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh.rectangle import Rectangle
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.checkpoint import RESTART_NAME, load_checkpoint
 from powdercompact.observers.history import history_columns
 from powdercompact.scene import Scene

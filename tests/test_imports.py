@@ -95,20 +95,24 @@ def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
 
 
 def layers() -> dict[str, int]:
-    """Top-level package (or module) -> its layer, from docs/architecture.md's table."""
+    """Package or module (a top-level one, or a submodule named with its package) -> its
+    layer, from docs/architecture.md's table."""
     text = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     table = text.split("<!-- layers: begin -->")[1].split("<!-- layers: end -->")[0]
     out = {"powdercompact": 0}
     for layer, names in re.findall(r"^\| (\d+) \| (.*) \|$", table, flags=re.M):
-        for name in re.findall(r"`([a-z_]+)`", names):
+        for name in re.findall(r"`([a-z_][a-z0-9_.]*)`", names):
             out[f"powdercompact.{name}"] = int(layer)
     return out
 
 
 def layer_of(module: str, table: dict[str, int]) -> int:
-    top = ".".join(module.split(".")[:2])
-    assert top in table, f"{top} is in no layer of docs/architecture.md"
-    return table[top]
+    """The layer of the longest name in ``table`` that ``module`` is or lies inside."""
+    parts = module.split(".")
+    for n in range(len(parts), 1, -1):
+        if ".".join(parts[:n]) in table:
+            return table[".".join(parts[:n])]
+    raise AssertionError(f"{'.'.join(parts[:2])} is in no layer of docs/architecture.md")
 
 
 def test_the_package_has_no_import_cycle():

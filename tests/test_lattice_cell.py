@@ -1,11 +1,11 @@
-"""Body- and face-centred cubic cells (cubicmodel.LatticeCellModel, contact.LatticePlaneWall,
-cubiccell.lattice_measures); numbers in docs/theory.md section 11 ("BCC and FCC").
+"""Body- and face-centred cubic cells (model_3d.LatticeCellModel, contact.LatticePlaneWall,
+measures_3d.lattice_measures); numbers in docs/theory.md section 11 ("BCC and FCC").
 
 1. The geometry: the initial densities pi sqrt(3) / 8 and pi / (3 sqrt 2), each contact plane
    touching the sphere at its contact point at the start, the second neighbours' planes beyond
    it, the plane's trace in a mirror plane, dg/dL against differences.
 2. The mechanism with the three cube-axis planes alone is the simple cubic cell: the same
-   displacements, stresses and solver counts as cubicmodel.CubicCellModel's plane walls.
+   displacements, stresses and solver counts as model_3d.CubicCellModel's plane walls.
 3. Sigma_ii = (8 / V_cell) sum R_i x_i from the contact forces equals the cell average of the
    particle's Cauchy stress, (1 / V_cell) int sigma_ii dv, at every increment (equilibrium).
 4. Runs: isostatic loads the axes alike; closed die holds Ex = Ey = 0; the scene refuses a
@@ -21,9 +21,9 @@ import math
 import numpy as np
 import pytest
 
+from powdercompact.cells.measures_3d import LATTICES, initial_density
+from powdercompact.cells.model_3d import CubicCellModel, LatticeCellModel
 from powdercompact.contact import LatticePlaneWall
-from powdercompact.cubiccell import LATTICES, initial_density
-from powdercompact.cubicmodel import CubicCellModel, LatticeCellModel
 from powdercompact.loadpaths.paths import ClosedDie, Isostatic, Proportional
 from powdercompact.loadpaths.stops import stop_rule
 from powdercompact.materials import J2
@@ -345,10 +345,10 @@ def test_closed_die_bcc_meets_its_second_neighbours():
 def pressed(array, mesh, delta, E=1.0, nu=0.3):
     """(F, a) of one nearest contact of the linear elastic (small strain) octant whose
     nearest planes stand at R0 - delta from the centre: F the whole contact's force, a the
-    geometric mean of the contact edge found between nodes (g^(2/3), unitcell.contact_extent)
+    geometric mean of the contact edge found between nodes (g^(2/3), measures_2d.contact_extent)
     on the surface lines through the contact point (the mirror-plane meridians of a pole;
     the three patch edges x = y, y = z, x = z either side of the body diagonal)."""
-    from powdercompact.cubiccell import contact_radius
+    from powdercompact.cells.measures_3d import contact_radius
     from powdercompact.materials import LinearElastic
     from powdercompact.solver.active_set import solve_with_contact
     from powdercompact.solver.newton import NewtonOptions

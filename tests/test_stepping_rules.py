@@ -8,9 +8,9 @@ or density target exactly at the end of the stage (eq. 1 with eqs. 4, 5).
 import numpy as np
 import pytest
 
+from powdercompact.cells.measures_2d import density_at
 from powdercompact.loadpaths import ClosedDie, Isostatic, Proportional, Uniaxial, stop_rule
 from powdercompact.solver.stepping import StepOptions, run_steps
-from powdercompact.unitcell import density_at
 
 
 class _Result:

@@ -1,4 +1,4 @@
-"""Every unit-cell measure (unitcell.measures, paper eqs. 1-7) against a closed form.
+"""Every unit-cell measure (measures_2d.measures, paper eqs. 1-7) against a closed form.
 
 A homogeneous cylinder (the Rectangle R0 x R0 in axisymmetry: the quadrant of a cylinder of
 height 2 R0) between the frictionless top and lateral walls deforms homogeneously along every
@@ -28,6 +28,7 @@ uniform Cauchy stress of the quadrature points, and against the Hencky closed fo
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import (
     ClosedDie,
@@ -39,7 +40,6 @@ from powdercompact.loadpaths import (
 )
 from powdercompact.materials import J2
 from powdercompact.mesh import Rectangle
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.fields import cauchy_stress
 from powdercompact.solver.stepping import StepOptions
 
@@ -54,7 +54,7 @@ BOTH = ("top", "lateral")
 
 def _cylinder(walls, section="axisymmetric"):
     """The Rectangle with an 'outer' surface ordered from the equator (R, 0) up the lateral
-    side and along the top to the pole (0, H), as unitcell.measures expects."""
+    side and along the top to the pole (0, H), as measures_2d.measures expects."""
     mesh = Rectangle(R0, R0, 3, 3)
     x = mesh.nodes
     right = mesh.node_sets["right"][np.argsort(x[mesh.node_sets["right"], 1])]
@@ -106,7 +106,7 @@ def _expected(Er, Ez):
             "Sm_sy": (2 * Sr + Sz) / 3 / SY, "S_sy": (Sz - Sr) / SY}
 
 
-# the measures each wall makes the cell report (unitcell.measures); the rest must be absent/zero
+# the measures each wall makes the cell report (measures_2d.measures); the rest must be absent/zero
 KEYS = {"top": ["Lz", "a_R0", "Sz", "pz", "Az_A0", "Sz_sy"],
         "lateral": ["Lr", "b_R0", "Sr", "pr", "Ar_A0", "Sr_sy"]}
 COMMON = ["R_R0", "H_R0", "Er", "Ez", "density", "Sm", "S", "Sm_sy", "S_sy", "As"]

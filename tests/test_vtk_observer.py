@@ -18,13 +18,13 @@ import meshio
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import CellState, Driver, Increment
 from powdercompact.io.pvd import read_pvd
 from powdercompact.io.vtk_frames import read_frame
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh.quarter_disk import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.observers import fields as F
 from powdercompact.observers.vtk import VtkObserver
 from powdercompact.solver.stepping import StepOptions

@@ -19,13 +19,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.contact import WALLS, SphereWall
 from powdercompact.driver import Driver
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import LinearElastic
 from powdercompact.mesh.meshio_io import MeshFile
 from powdercompact.mesh.rectangle import grid_mesh
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.fields import contact_pressure
 from powdercompact.solver.stepping import StepOptions
 

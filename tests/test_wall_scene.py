@@ -20,10 +20,10 @@ import matplotlib.image
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.cli import main
 from powdercompact.contact import WALLS, PlaneWall, SphereWall
 from powdercompact.io.vtk_frames import read_frame
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.checkpoint import CheckpointError
 from powdercompact.registry import DuplicateNameError
 from powdercompact.render import render_frame

@@ -6,9 +6,9 @@ from abc import abstractmethod
 
 import numpy as np
 
+from powdercompact.cells.measures_2d import axial_and_radial
 from powdercompact.comparators.base import ComparatorModel
 from powdercompact.comparators.quantities import quantity
-from powdercompact.unitcell import axial_and_radial
 
 
 class YieldSurfaceModel(ComparatorModel, abstract=True):

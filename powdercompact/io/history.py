@@ -39,7 +39,7 @@ SOLID_COLUMNS = ("Ex", "Ey", "delta_x_R0", "delta_y_R0", "Sx_sy", "Sy_sy", "px_s
 LATTICE_COLUMNS = tuple(f"{q}{i}{s}" for i in (1, 2)
                         for q, s in (("n", ""), ("a", "_R0"), ("p", "_sy"), ("A", "_A0"),
                                      ("m", ""), ("delta", "_R0"), ("F", "_syR02")))
-# A wall with friction's columns (unitcell.FRICTION_COLUMNS: T / F, the largest slip over R0)
+# A wall with friction's columns (measures_2d.FRICTION_COLUMNS: T / F, the largest slip over R0)
 # and the frictional dissipation over sigma_y V0, only in a run with friction.
 FRICTION_COLUMNS = ("Tz_Fz", "Tr_Fr", "slipz_R0", "slipr_R0", "Wf_syV0")
 _AT = HISTORY_COLUMNS.index("newton_iterations")

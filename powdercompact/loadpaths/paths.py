@@ -17,8 +17,8 @@ from typing import ClassVar
 import numpy as np
 from pydantic import Field
 
+from powdercompact.cells.measures_2d import density_rate
 from powdercompact.registry import Declares, NoParameters, Parameters, Registry
-from powdercompact.unitcell import density_rate
 
 # The stop keys a scene stage may give (loadpaths.stops.stop_rule turns one into a StopRule);
 # to_delta_R0, the top wall's approach 1 - H/R0, is to_Ez = ln(1 - delta/R0) by another name.

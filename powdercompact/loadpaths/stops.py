@@ -13,9 +13,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from powdercompact.cells.measures_2d import FULL_DENSITY
 from powdercompact.errors import PowderCompactError
 from powdercompact.solver.landing import Target
-from powdercompact.unitcell import FULL_DENSITY
 
 T_MAX = 3.0  # the longest strain-driven stage, in units of the control (a path length in strain)
 # to_delta_R0 = delta/R0 = 1 - H/R0 (the top wall's approach, docs/scene.md) stops on Ez
@@ -80,7 +80,7 @@ class StopRule:
 
         The pores count as closed at FULL_DENSITY; a particle that fills its cell from the
         start (a rectangle) has no pore to close; where the density is not reported (nan: the
-        walls do not close the cell, unitcell.bounded_volume) no verdict rests on it.
+        walls do not close the cell, measures_2d.bounded_volume) no verdict rests on it.
         """
         if self.quantity in (None, "density") or self.reached(m):
             return None

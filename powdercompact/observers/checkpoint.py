@@ -39,10 +39,10 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.cells.model_2d import WALL_NORMALS
 from powdercompact.driver import CellState, Snapshot
 from powdercompact.errors import PowderCompactError
 from powdercompact.io.atomic import atomic_open
-from powdercompact.model import WALL_NORMALS
 
 FORMAT = 2
 _GROUPS = ("material", "active", "positions", "measures", "friction")

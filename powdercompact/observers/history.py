@@ -23,18 +23,18 @@ the columns that apply); :func:`history_columns` is the one place that decides:
 - Axisymmetric runs always write ``Sr_sy``, ``Sm_sy``, ``S_sy`` and ``As``: a missing wall
   carries no load, so its macroscopic stress is exactly 0 by definition (Sr = 0 in uniaxial
   compression, Sz = 0 in radial compression) and Sm, S, As follow from the other wall alone;
-  and the free surface ``Asurf_A0``, ``Afree_A0``, ``psi_free`` (unitcell.free_surface).
+  and the free surface ``Asurf_A0``, ``Afree_A0``, ``psi_free`` (measures_2d.free_surface).
 - A wall with friction (``[walls.<label>] friction``) adds its tangential over normal force
   ``Tz_Fz`` (top) / ``Tr_Fr`` (lateral), its largest accumulated slip ``slipz_R0`` /
-  ``slipr_R0``, and the frictional dissipation ``Wf_syV0`` (unitcell.friction_measures); a
+  ``slipr_R0``, and the frictional dissipation ``Wf_syV0`` (measures_2d.friction_measures); a
   frictionless run writes exactly the columns it wrote before friction existed.
 - Plane strain (the cylinder of section 4.1) has stresses per unit thickness for the top wall
   only (``pz_sy``, ``Sz_sy``); the measures define no pr, Sr, Sm, S or contact areas there, so
   those columns are not written.
 
-Density: the measures' (powdercompact.unitcell.measures), the meshed particle's volume over the
-cell's: fill (2/3) R0^3 / (R^2 H) for the sphere, the area fraction fill pi R0^2 / (4 R H) for a
-plane-strain cylinder (docs/theory.md, "Density of the discretised particle").
+Density: the measures' (powdercompact.cells.measures_2d.measures), the meshed particle's volume
+over the cell's: fill (2/3) R0^3 / (R^2 H) for the sphere, the area fraction fill pi R0^2 /
+(4 R H) for a plane-strain cylinder (docs/theory.md, "Density of the discretised particle").
 
 ``pz_sy`` / ``pr_sy`` are NaN while the contact has no extent (a = 0 or b = 0).
 """
@@ -46,6 +46,12 @@ import os
 
 import numpy as np
 
+from powdercompact.cells.measures_2d import (
+    DISSIPATION_COLUMN,
+    FRICTION_COLUMNS,
+    SECTIONS,
+    WALL_COLUMNS,
+)
 from powdercompact.io.history import (
     ALL_COLUMNS,
     COUNTER_COLUMNS,
@@ -54,7 +60,6 @@ from powdercompact.io.history import (
     HistoryWriter,
 )
 from powdercompact.observers.fields import deformation_gradient
-from powdercompact.unitcell import DISSIPATION_COLUMN, FRICTION_COLUMNS, SECTIONS, WALL_COLUMNS
 
 ALWAYS = ("step", "Ez", "Er", "density", "dV_V0", "H_R0", "R_R0", "Sz_sy",
           "newton_iterations", *COUNTER_COLUMNS)
@@ -65,8 +70,8 @@ DERIVED = {"delta_z_R0": lambda m: 1.0 - float(m["H_R0"]),
            "delta_x_R0": lambda m: 1.0 - math.exp(float(m["Ex"])),
            "delta_y_R0": lambda m: 1.0 - math.exp(float(m["Ey"]))}
 AXISYMMETRIC_ONLY = ("Sr_sy", "Sm_sy", "S_sy", "As")
-# the free surface of the deformed particle (unitcell.free_surface; the simple cubic cell's
-# cubiccell.free_surface_3d): not in plane strain, nor the BCC and FCC cells
+# the free surface of the deformed particle (measures_2d.free_surface; the simple cubic cell's
+# measures_3d.free_surface_3d): not in plane strain, nor the BCC and FCC cells
 FREE_SURFACE = ("Asurf_A0", "Afree_A0", "psi_free")
 # the cubic cell (section "3d") adds its lateral strains and the stresses on x and y
 SOLID_ALWAYS = (*AXISYMMETRIC_ONLY, "Ex", "Ey", "Sx_sy", "Sy_sy")

@@ -17,12 +17,12 @@ import logging
 import os
 from pathlib import Path
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.io.vtk_frames import read_frame
 from powdercompact.loadpaths import Isostatic, Uniaxial, stop_rule
 from powdercompact.materials import J2
 from powdercompact.mesh.quarter_disk import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.observers.vtk import VtkObserver
 from powdercompact.render import render_frame, render_shapes
 from powdercompact.scene import VTK_FIELDS

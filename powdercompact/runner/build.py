@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 
-from powdercompact.cubicmodel import CubicCellModel, LatticeCellModel
+from powdercompact.cells.model_2d import UnitCellModel
+from powdercompact.cells.model_3d import CubicCellModel, LatticeCellModel
 from powdercompact.errors import PowderCompactError
 from powdercompact.loadpaths.stops import StopRule, stop_rule
 from powdercompact.mesh import MeshError, MeshFile, QuarterDisk, Rectangle, SphereOctant, read_mesh
 from powdercompact.mesh.octant_layer import SurfaceLayerOctant
 from powdercompact.mesh.surface_layer import SurfaceLayerDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions
 

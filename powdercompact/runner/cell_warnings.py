@@ -3,7 +3,7 @@
 - A wall more sharply curved than the surface where it touches: with its curvature radius
   below the spacing of the surface nodes at its leading point, the contact is carried by one or
   two nodes, and its extent a (placed between the last held node and the first open one,
-  unitcell.contact_extent) and mean pressure pz are not resolved.
+  measures_2d.contact_extent) and mean pressure pz are not resolved.
 - A BCC or FCC cell on a mesh whose stresses were measured to differ from the level-2 octant
   graded to the contacts by more than LATTICE_LIMIT: Sz/sigma_y at -Ez = 0.08 in closed die
   (LATTICE_SZ), with the poles' grading (the contacts start where its cells are largest) or

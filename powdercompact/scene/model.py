@@ -7,8 +7,14 @@ from typing import Any
 
 from pydantic import BaseModel, Field, ValidationError, ValidationInfo, model_validator
 
+from powdercompact.cells.measures_2d import (
+    FULL_DENSITY,
+    bounded_volume,
+    density_at,
+    particle_volume,
+)
+from powdercompact.cells.measures_3d import initial_density
 from powdercompact.contact import WALLS
-from powdercompact.cubiccell import initial_density
 from powdercompact.errors import plain
 from powdercompact.loadpaths.paths import LOADPATHS
 from powdercompact.materials import MATERIALS
@@ -30,7 +36,6 @@ from powdercompact.scene.stages import Load, Stage
 from powdercompact.scene.stepping import Stepping
 from powdercompact.scene.targets import target_problems
 from powdercompact.scene.walls import Walls
-from powdercompact.unitcell import FULL_DENSITY, bounded_volume, density_at, particle_volume
 
 # The axisymmetric sphere's default discretisation: level 1 with the surface refined 8 times and
 # the contact events held implicitly, more accurate and cheaper on the three calibrated paths
@@ -254,7 +259,7 @@ class Scene(_Table):
     def _walled_density(self) -> tuple[bool, float | None]:
         """(whether the density is eq. 1's function of the strains: plane walls only; the
         exact particle's density in the undeformed cell between its walls, nan where they do
-        not close it, unitcell.bounded_volume; None: the plane's)."""
+        not close it, measures_2d.bounded_volume; None: the plane's)."""
         R0, section = self.geometry.radius, self.geometry.section
         walls = {}
         for label in ("top", "lateral"):

@@ -1,7 +1,7 @@
 """Stage targets no run could reach, found before any work from the unit cell alone.
 
 - Kinematics: density = (2/3) exp(-(2 Er + Ez)) for the sphere, (pi/4) exp(-(Er + Ez)) for the
-  cylinder (unitcell.density_at, eq. 1), scaled to the density of the undeformed cell when the
+  cylinder (measures_2d.density_at, eq. 1), scaled to the density of the undeformed cell when the
   model is known (the meshed particle's volume); the pores close at FULL_DENSITY.
 - Limit analysis: in uniaxial compression between frictionless walls a perfectly plastic J2
   particle carries at most Sz <= k sigma_y density, k = 1 (axisymmetric) or 2/sqrt(3) (plane
@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import math
 
+from powdercompact.cells.measures_2d import FULL_DENSITY, density_at
 from powdercompact.loadpaths.stops import DELTA_KEY, delta_of_ez, ez_of_delta
 from powdercompact.scene.stages import Stage
-from powdercompact.unitcell import FULL_DENSITY, density_at
 
 # Sz / (sigma_y density) of homogeneous frictionless compression, by section
 UNIAXIAL_LIMIT = {"axisymmetric": 1.0, "plane_strain": 2.0 / math.sqrt(3.0), "3d": 1.0}

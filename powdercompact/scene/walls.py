@@ -13,10 +13,10 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Discriminator, Field, Tag, field_validator
 
+from powdercompact.cells.measures_2d import INWARD
 from powdercompact.contact import WALLS, ContactWall, Friction
 from powdercompact.scene.base import _Table
 from powdercompact.scene.plugins import DeclaredTable, declared_keys
-from powdercompact.unitcell import INWARD
 
 SECTION_WORDS = {"axisymmetric": "axisymmetric", "plane_strain": "plane strain", "3d": "3D"}
 

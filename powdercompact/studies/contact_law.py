@@ -53,8 +53,9 @@ from scipy.optimize import brentq
 
 from powdercompact.calibration import calibration, scene_candidate
 from powdercompact.calibration_domain import outside, scene_point
+from powdercompact.cells.measures_2d import FULL_DENSITY
+from powdercompact.cells.measures_3d import LATTICES, initial_density
 from powdercompact.comparators import MODELS
-from powdercompact.cubiccell import LATTICES, initial_density
 from powdercompact.errors import PowderCompactError
 from powdercompact.io.atomic import atomic_open
 from powdercompact.io.markdown_html import write_html
@@ -68,7 +69,6 @@ from powdercompact.studies.contact_report import (
     residual_table,
 )
 from powdercompact.studies.runs import RunSpec, run_many
-from powdercompact.unitcell import FULL_DENSITY
 
 CELLS = ("axisymmetric", "simple_cubic", "bcc", "fcc")
 # the BCC and FCC cells run the paths that drive every strain (scene model._array_problems)
@@ -116,7 +116,7 @@ def _numbers(key, value, low, high) -> list[float]:
 
 def lattice_delta(array: str, path: str, Ez: float) -> float:
     """The BCC or FCC cell's nearest overlap delta1/R0 at Ez on ``path`` (closed die: Ex = Ey
-    = 0; isostatic: Ex = Ey = Ez): cubiccell.lattice_measures' mean over the family's planes
+    = 0; isostatic: Ex = Ey = Ez): measures_3d.lattice_measures' mean over the family's planes
     of 1 - |c|/(2 R0), the neighbour's centre c = m L0 e^E (BCC closed die: 1 - sqrt((2 +
     e^(2 Ez)) / 3); isostatic: 1 - e^Ez)."""
     lat = LATTICES[array]
@@ -129,7 +129,7 @@ def lattice_delta(array: str, path: str, Ez: float) -> float:
 def lattice_ez(array: str, path: str, delta: float, key: str) -> float:
     """The to_Ez at which the nearest overlap reaches ``delta`` (:func:`lattice_delta`, which
     falls as Ez does), refused (``key``) beyond the pores' closing: density rho0 e^-(Ex + Ey +
-    Ez) = 0.999 (the cell's volume over the particles', cubiccell.lattice_measures)."""
+    Ez) = 0.999 (the cell's volume over the particles', measures_3d.lattice_measures)."""
     if not isinstance(delta, (int, float)) or isinstance(delta, bool) or not delta > 0:
         raise _problem(key, f"expected a number > 0 (got {delta!r})")
     strains = 1.0 if path == "closed_die" else 3.0
@@ -265,7 +265,7 @@ def contact_table(columns: dict, cell: str, contact: str) -> dict[str, np.ndarra
     cell writes it: axisymmetric), the mean macroscopic stress."""
     delta, force, radius, pressure = CONTACTS[cell][contact]
     a = columns[radius]
-    if radius.endswith("_A0"):  # the octant's share of the patch: A_A0 = a^2 / 4 (cubiccell)
+    if radius.endswith("_A0"):  # the octant's share of the patch: A_A0 = a^2 / 4 (measures_3d)
         a = 2.0 * np.sqrt(a)
     table = {"delta_R0": columns[delta], "F_syR02": columns[force], "a_R0": a,
              "p_sy": columns[pressure]}

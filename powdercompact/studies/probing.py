@@ -32,11 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from powdercompact.cells.measures_2d import mean_and_deviatoric
 from powdercompact.loadpaths.paths import Proportional, ProportionalParameters
 from powdercompact.studies.loading import proportional, radial, stage, uniaxial, unload
 from powdercompact.studies.runs import RunSpec
 from powdercompact.studies.yield_point import YieldNotFound, YieldPoint, yield_point
-from powdercompact.unitcell import mean_and_deviatoric
 
 log = logging.getLogger("powdercompact.studies")
 

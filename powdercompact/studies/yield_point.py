@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from powdercompact.unitcell import mean_and_deviatoric
+from powdercompact.cells.measures_2d import mean_and_deviatoric
 
 METHODS = ("offset", "plateau")
 OFFSET = 0.002  # plastic strain at yield where no plateau is clear (paper, sec. 4.4)
@@ -80,12 +80,12 @@ class YieldPoint:
 
     @property
     def Sm_sy(self) -> float:
-        """Mean stress (2 Sr + Sz) / 3 (unitcell.mean_and_deviatoric)."""
+        """Mean stress (2 Sr + Sz) / 3 (measures_2d.mean_and_deviatoric)."""
         return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[0]
 
     @property
     def S_sy(self) -> float:
-        """Deviatoric measure Sz - Sr (unitcell.mean_and_deviatoric)."""
+        """Deviatoric measure Sz - Sr (measures_2d.mean_and_deviatoric)."""
         return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[1]
 
     @property

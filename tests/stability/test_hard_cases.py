@@ -18,12 +18,12 @@ import math
 import numpy as np
 import pytest
 
+from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.driver import Driver
 from powdercompact.errors import SolverFailure
 from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import LinearElastic
 from powdercompact.mesh import QuarterDisk
-from powdercompact.model import UnitCellModel
 from powdercompact.runner import run_scene
 from powdercompact.scene import Scene
 from powdercompact.solver.landing import EXACT_TOL

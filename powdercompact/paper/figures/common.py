@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from powdercompact.cells.measures_2d import mean_and_deviatoric
 from powdercompact.paper.columns import columns as columns
 from powdercompact.paper.errors import band
-from powdercompact.unitcell import mean_and_deviatoric
 
 SIGNED_NOTE = "FE stresses negated: compression negative, as eqs. 15-16"
 PLANE_STRAIN_PZ = 2.0 / math.sqrt(3.0)  # plane-strain yield strength over sigma_y

@@ -6,10 +6,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from powdercompact.cells.measures_2d import mean_and_deviatoric
 from powdercompact.paper.figures.colours import MODEL_COLOURS, density_marker
 from powdercompact.paper.figures.common import SIGNED_NOTE, Curve, FigureResult, SurfaceData
 from powdercompact.paper.figures.drawing import draw
-from powdercompact.unitcell import mean_and_deviatoric
 
 # -- Figs. 14-16: yield surfaces ----------------------------------------------------------------
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import copy
 import math
 
+from powdercompact.cells.measures_2d import density_at, density_rate
 from powdercompact.loadpaths import LOADPATHS, LoadPath
 from powdercompact.scene import Geometry, Scene
-from powdercompact.unitcell import density_at, density_rate
 
 _STRAIN_KEYS = ("to_Ez", "to_Er")
 

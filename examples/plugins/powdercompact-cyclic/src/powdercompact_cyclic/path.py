@@ -16,10 +16,10 @@ import math
 
 from pydantic import Field, model_validator
 
+from powdercompact.cells.measures_2d import FULL_DENSITY, density_rate
 from powdercompact.loadpaths import LoadPath
 from powdercompact.loadpaths.stops import TargetNotReached
 from powdercompact.registry import Parameters
-from powdercompact.unitcell import FULL_DENSITY, density_rate
 
 
 class CyclicParameters(Parameters):

@@ -4,7 +4,7 @@ three rigid frictionless walls normal to x, y and z (docs/theory.md section 11).
 The cell's octant is [0, Lx] x [0, Ly] x [0, Lz]; the wall normal to axis k is at L_k (the
 particle's extent along k when the stage has no such wall). Per wall: the octant's force F_k,
 the semi-axes of its contact patch along the two other axes (measured on the two surface
-meridians through the pole, as in the axisymmetric cell: unitcell.contact_extent), the
+meridians through the pole, as in the axisymmetric cell: measures_2d.contact_extent), the
 octant's share of the patch area A_k = pi a_m a_n / 4, the mean contact pressure p_k = F_k / A_k
 and the macroscopic stress Sigma_k = F_k / (L_m L_n) (the whole wall's load over the cell's
 face, 4 F_k / (4 L_m L_n)). Stresses are compressive magnitudes, strains E_k = ln(L_k / R0).
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from powdercompact.unitcell import contact_extent
+from powdercompact.cells.measures_2d import contact_extent
 
 AXES = "xyz"
 # the wall normal to each axis, with its normal into the particle
@@ -247,7 +247,7 @@ def contact_lines(X, surface, direction) -> list[list[np.ndarray]]:
 
 def contact_radius(wall, x, lines, held) -> float:
     """One contact's equivalent radius: per plane the geometric mean of its half-lines' edges
-    (unitcell.contact_extent: between nodes from g^(2/3), the coordinate the distance from the
+    (measures_2d.contact_extent: between nodes from g^(2/3), the coordinate the distance from the
     current line of centres), then the geometric mean over the planes (sqrt(a_x a_y) at a
     pole, as the cube cell's patch_semi_axes)."""
     c = wall.centre()

@@ -5,7 +5,7 @@ is the wall normal to z and "lateral" the two walls normal to x and y, moved tog
 (Ex = Ey = Er), so every path of loadpaths/ drives this cell unchanged (uniaxial with free
 lateral walls, closed die, isostatic, proportional). The driver, wall control and the observers
 see only the ContactWall protocol and the methods that UnitCellModel has
-(docs/architecture.md); the measures are cubiccell.measures (docs/theory.md section 11).
+(docs/architecture.md); the measures are measures_3d.measures (docs/theory.md section 11).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ import functools
 import numpy as np
 
 from powdercompact.assembly.system import MechanicalSystem
-from powdercompact.contact import LatticePlaneWall, PlaneWall
-from powdercompact.cubiccell import (
+from powdercompact.cells.measures_2d import check_wall_names, particle_volume
+from powdercompact.cells.measures_3d import (
     AXES,
     FROM_PATH,
     INWARD,
@@ -28,8 +28,8 @@ from powdercompact.cubiccell import (
     measures,
     meridians,
 )
+from powdercompact.contact import LatticePlaneWall, PlaneWall
 from powdercompact.solver.constraints import Constraints
-from powdercompact.unitcell import check_wall_names, particle_volume
 
 
 def symmetry_constraints_3d(mesh) -> Constraints:
@@ -93,7 +93,7 @@ class CubicCellModel:
         return ", ".join(f"E{k} = {np.log(p / self.R0):.4g}" for k, p in positions.items())
 
     def measure(self, u, f_int, active, engaged) -> dict:
-        """cubiccell.measures of the state u with the walls ``engaged``; stresses also over
+        """measures_3d.measures of the state u with the walls ``engaged``; stresses also over
         sigma_y (the history's *_sy)."""
         x = self.mesh.nodes + u.reshape(-1, 3)
         walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x))
@@ -194,7 +194,7 @@ class LatticeCellModel(CubicCellModel):
                                                                              strict=True))
 
     def measure(self, u, f_int, active, engaged) -> dict:
-        """cubiccell.lattice_measures of the state u; stresses and pressures also over
+        """measures_3d.lattice_measures of the state u; stresses and pressures also over
         sigma_y (*_sy)."""
         x = self.mesh.nodes + u.reshape(-1, 3)
         walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x), self.family_of[k],

@@ -1,7 +1,7 @@
 """The unit-cell model: mesh, material, element, symmetry conditions and the walls it needs.
 
 The unit cell is a composition of two plane walls with its own names ("top" at z = H, normal
--e_z; "lateral" at r = R, normal -e_r) and its own measures (unitcell.py); the driver, the
+-e_z; "lateral" at r = R, normal -e_r) and its own measures (cells/measures_2d.py); the driver, the
 solver, wall control and the observers see only the ContactWall protocol and the methods
 ``positions``, ``where``, ``describe_positions`` and ``measure`` below. Only what is asked for
 is built: a uniaxial model has no lateral wall, a radial one no top wall.
@@ -15,15 +15,15 @@ import math
 import numpy as np
 
 from powdercompact.assembly.system import MechanicalSystem
-from powdercompact.contact import flat_wall
-from powdercompact.solver.constraints import Constraints
-from powdercompact.unitcell import (
+from powdercompact.cells.measures_2d import (
     INWARD,
     bounded_volume,
     check_wall_names,
     measures,
     particle_volume,
 )
+from powdercompact.contact import flat_wall
+from powdercompact.solver.constraints import Constraints
 
 WALL_NORMALS = {"top": "z", "lateral": "r"}
 # the strain each wall's position stands for (H = R0 e^Ez, R = R0 e^Er): (name, component of
@@ -103,7 +103,7 @@ class UnitCellModel:
                          for w, p in positions.items() if w in WALL_STRAINS)
 
     def measure(self, u, f_int, active, engaged) -> dict:
-        """The unit-cell measures (unitcell.measures) of the state u with the walls ``engaged``
+        """The unit-cell measures (measures_2d.measures) of the state u with the walls ``engaged``
         (a wall the stage does not drive is no wall: Sr = 0 after a closed-die precompact)."""
         x = self.mesh.nodes + u.reshape(-1, 2)
         walls = {k: (w, active[k], w.normal_forces(f_int, active[k], x))
@@ -135,7 +135,7 @@ class UnitCellModel:
     @property
     def initial_density(self) -> float:
         """The density of the undeformed cell (R = R0, H = H0), as the measures compute it
-        (nan where the walls do not close the cell: unitcell.bounded_volume)."""
+        (nan where the walls do not close the cell: measures_2d.bounded_volume)."""
         H0 = self.R0 if self.H0 is None else self.H0
         cell = bounded_volume(self.R0, H0, self.section, self.walls.get("top"),
                               self.walls.get("lateral"))
