@@ -296,6 +296,24 @@ def test_yield_surface_radial_and_uniaxial_probes(tmp_path):
     assert scenes["closed_die_0.69_Sr0"]["walls"] == {"top": True, "lateral": False}
 
 
+def test_probes_keep_the_wall_tables_of_the_walls_they_load():
+    """A base with [walls.<label>] tables (friction on both contacts): the precompact keeps
+    both, each probe the walls its stage has (Sz = 0: the lateral one; Sr = 0: the top one; a
+    proportional probe both), so every scene is valid (a table for a wall no stage has is
+    refused, docs/scene.md) and each loaded wall keeps its friction."""
+    walls = {"top": {"friction": "sticking"}, "lateral": {"friction": {"coulomb": 0.3}}}
+    specs = probe_specs({"mesh": {"level": 1}, "walls": walls}, "closed_die", 0.8,
+                        directions=("Sz=0", 1.25, "Sr=0"))
+    kept = {s.name: s.scene.get("walls") for s in specs}
+    assert kept == {"closed_die_0.8": walls, "closed_die_0.8_Sz0": {"lateral": walls["lateral"]},
+                    "closed_die_0.8_psi1.25": walls, "closed_die_0.8_Sr0": {"top": walls["top"]}}
+    for s in specs:
+        friction = Scene.model_validate(s.scene).wall_friction()
+        assert {w: f.to_scene() for w, f in friction.items()} == {
+            w: v["friction"] for w, v in kept[s.name].items()}
+    assert "walls" not in probe_specs({"mesh": {"level": 1}}, "isostatic", 0.8)[1].scene
+
+
 def test_probe_specs_cover_the_paper_directions():
     specs = probe_specs({"mesh": {"level": 2}}, "isostatic", 0.8)
     pre, probes = specs[0], specs[1:]

@@ -24,8 +24,15 @@ from pathlib import Path
 import numpy as np
 
 from powdercompact.paper.figures.colours import MODEL_COLOURS
-from powdercompact.paper.figures.common import DENSITY_0, Curve, FigureResult, columns
+from powdercompact.paper.figures.common import (
+    DENSITY_0,
+    SIGNED_NOTE,
+    Curve,
+    FigureResult,
+    columns,
+)
 from powdercompact.paper.figures.drawing import draw
+from powdercompact.paper.figures.yield_surfaces import surface_curve
 from powdercompact.scene import Scene, SceneError
 from powdercompact.scene.geometry import Geometry
 
@@ -49,7 +56,20 @@ FRICTION_LAWS = {"frictionless": None, "mu = 0.1": {"coulomb": 0.1},
                  "mu = 0.3": {"coulomb": 0.3}, "sticking": "sticking"}
 FRICTION_PATHS = {"closed_die": {"kind": "closed_die", "to_density": 0.9},
                   "isostatic": {"kind": "isostatic", "to_density": 0.9}}
-FRICTION_FIGURES = tuple(f"beyond_friction_{p}" for p in FRICTION_PATHS)
+# the uniaxial contact measures with friction at the top wall (the paper's Fig. 4, with friction;
+# the lateral walls are free): a/R0 and pz/sigma_y against -Ez to the paper's end, Ez = -0.5
+FRICTION_UNIAXIAL = {"kind": "uniaxial", "to_Ez": -0.5}
+FRICTION_CONTACT = {"a_R0": "contact radius a / R0", "pz_sy": "pz / sigma_y (top contact)"}
+# the yield surfaces of the precompacts with friction (Figs. 15-16 with friction): the
+# paper's probes (studies.probing) of each precompact, the same law on both contacts of the
+# precompact and of each probe, on the paper's discretisation beside its frictionless surfaces
+FRICTION_PRECOMPACTS = (("isostatic", 0.8), ("isostatic", 0.9), ("closed_die", 0.8),
+                        ("closed_die", 0.9))
+FRICTION_DENSITY_FIGURES = tuple(f"beyond_friction_{p}" for p in FRICTION_PATHS)
+FRICTION_CONTACT_FIGURES = tuple(f"beyond_friction_uniaxial_{q}" for q in FRICTION_CONTACT)
+FRICTION_YIELD_FIGURES = tuple(f"beyond_friction_yield_{k}"
+                               for k in dict.fromkeys(k for k, _ in FRICTION_PRECOMPACTS))
+FRICTION_FIGURES = FRICTION_DENSITY_FIGURES + FRICTION_CONTACT_FIGURES
 FIGURES = tuple(f"beyond_{q}_{p}" for p in PATHS for q in ("pz", "Sm")) + FRICTION_FIGURES
 
 
@@ -105,13 +125,13 @@ def runs_on(cell: str, path: str) -> bool:
 def specs(runs_api, quick: bool, level_2d: int) -> list:
     """RunSpecs of every (cell, path) the schema accepts: octants at the mode's 3D level, the
     axisymmetric cell at ``level_2d``; then the friction runs (the axisymmetric cell at
-    ``level_2d``, every law of FRICTION_LAWS on every path of FRICTION_PATHS)."""
+    ``level_2d``, every law of FRICTION_LAWS on every path of FRICTION_PATHS and uniaxial)."""
     level_3d = QUICK_LEVEL_3D if quick else FULL_LEVEL_3D
     return [runs_api.RunSpec(run_name(cell, path), scene_of(
                 cell, path, level_2d if cell == "axisymmetric" else level_3d))
             for cell in cells() for path in PATHS if runs_on(cell, path)] + [
         runs_api.RunSpec(friction_run_name(law, path), friction_scene(law, path, level_2d))
-        for path in FRICTION_PATHS for law in FRICTION_LAWS]
+        for path in (*FRICTION_PATHS, "uniaxial") for law in FRICTION_LAWS]
 
 
 def friction_run_name(law: str, path: str) -> str:
@@ -119,17 +139,41 @@ def friction_run_name(law: str, path: str) -> str:
     return f"beyond_friction_{slug}_{path}"
 
 
+def friction_walls(law: str, walls=("top", "lateral")) -> dict:
+    """The [walls] tables of ``law`` on ``walls`` (none for the frictionless contacts)."""
+    if FRICTION_LAWS[law] is None:
+        return {}
+    return {"walls": {w: {"friction": FRICTION_LAWS[law]} for w in walls}}
+
+
 def friction_scene(law: str, path: str, level: int) -> dict:
     """The axisymmetric cell (Q4/P0 at ``level``) on ``path`` with the friction ``law`` on
-    both walls, contact events held implicitly."""
-    scene = {"geometry": {"kind": "sphere"},
-             "mesh": {"element": "Q4", "level": level, "surface_refinement": 1},
-             "material": {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0},
-             "stepping": {"contact_events": "implicit"},
-             "load": {"stage": [dict(FRICTION_PATHS[path])]}}
-    if FRICTION_LAWS[law] is not None:
-        scene["walls"] = {w: {"friction": FRICTION_LAWS[law]} for w in ("top", "lateral")}
-    return scene
+    the walls it loads (both; the top one alone on the uniaxial path), contact events held
+    implicitly."""
+    stage = FRICTION_UNIAXIAL if path == "uniaxial" else FRICTION_PATHS[path]
+    return {"geometry": {"kind": "sphere"},
+            "mesh": {"element": "Q4", "level": level, "surface_refinement": 1},
+            "material": {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0},
+            "stepping": {"contact_events": "implicit"},
+            "load": {"stage": [dict(stage)]},
+            **friction_walls(law, ("top",) if path == "uniaxial" else ("top", "lateral"))}
+
+
+def friction_yield_name(law: str, kind: str, density: float) -> str:
+    """The precompact's run name (its probes add their direction, studies.probing)."""
+    return f"{friction_run_name(law, kind)}_{density:g}"
+
+
+def friction_yield_specs(probing, base: dict, directions, strain: float,
+                         stepping=None) -> dict:
+    """{(law, kind, density): RunSpecs (the precompact, then its probes)} of every law of
+    FRICTION_LAWS but the frictionless one (the paper's own precompacts) on every precompact
+    of FRICTION_PRECOMPACTS, from the paper's model tables ``base``."""
+    return {(law, kind, d): list(probing.probe_specs(
+                {**base, **friction_walls(law)}, kind, d, directions, strain,
+                stepping=stepping, name=friction_yield_name(law, kind, d)))
+            for law in FRICTION_LAWS if FRICTION_LAWS[law] is not None
+            for kind, d in FRICTION_PRECOMPACTS}
 
 
 NEAREST_CONTACT_ARRAYS = ("bcc", "fcc")  # no wall normal to z: their pressure is p1_sy
@@ -147,6 +191,9 @@ def series(name: str) -> set[str]:
     """The curve labels figure ``name`` draws when every run it needs has completed."""
     if name in FRICTION_FIGURES:
         return set(FRICTION_LAWS)
+    if name in FRICTION_YIELD_FIGURES:
+        return {yield_label(law, d) for law in FRICTION_LAWS
+                for k, d in FRICTION_PRECOMPACTS if name.endswith(k)}
     path = next(p for p in PATHS if name.endswith(p))
     on = [c for c in cells() if runs_on(c, path)]
     if name.startswith("beyond_pz_"):
@@ -226,6 +273,58 @@ def figure_friction(path: str, histories: dict, png) -> FigureResult:
                 "0.1, 0.3, sticking) beside the frictionless contacts of the paper.")
 
 
+def figure_friction_contact(quantity: str, histories: dict, png) -> FigureResult:
+    """``quantity`` (a_R0 or pz_sy) against -Ez on the uniaxial path, one curve per friction
+    law at the top contact (the paper's Fig. 4, with friction)."""
+    curves, missing = [], []
+    for k, law in enumerate(FRICTION_LAWS):
+        c = columns(_ok(histories.get(friction_run_name(law, "uniaxial"))))
+        if c is None or quantity not in c:
+            missing.append(f"{law} run")
+            continue
+        curves.append(Curve(law, -c["Ez"], c[quantity],
+                            {"ls": CELL_STYLES[k % len(CELL_STYLES)]}, path="uniaxial"))
+    what = FRICTION_CONTACT[quantity]
+    return draw(png, f"beyond_friction_uniaxial_{quantity}", "Beyond: friction at the "
+                f"contacts, uniaxial: {what.split(' (')[0]}", "-Ez", what, curves, missing,
+                f"{what[0].upper()}{what[1:]} against -Ez, uniaxial compression (free lateral "
+                "walls), the axisymmetric cell with the friction law at the top contact "
+                "(Coulomb mu = 0.1, 0.3, sticking) beside the paper's frictionless contact.")
+
+
+def yield_label(law: str, density: float) -> str:
+    return f"{law}, density {density:g}"
+
+
+def figure_friction_yield(kind: str, surfaces: dict, png) -> FigureResult:
+    """The yield surfaces in (Sm, S) of the ``kind`` precompacts of FRICTION_PRECOMPACTS, one
+    curve per friction law and density (Fig. 16 with friction); ``surfaces`` {(law, kind,
+    density): figures.SurfaceData}."""
+    curves, missing = [], []
+    for k, law in enumerate(FRICTION_LAWS):
+        for kk, d in FRICTION_PRECOMPACTS:
+            if kk != kind:
+                continue
+            s = surfaces.get((law, kind, d))
+            if s is None:
+                missing.append(f"{yield_label(law, d)} surface")
+                continue
+            curves.append(surface_curve(s, "ms", yield_label(law, d),
+                                        {"ls": CELL_STYLES[k % len(CELL_STYLES)]}))
+    def decorate(ax):
+        ax.axhline(0, color="k", lw=0.5)
+        ax.axvline(0, color="k", lw=0.5)
+
+    return draw(png, f"beyond_friction_yield_{kind}", "Beyond: friction at the contacts, "
+                f"yield surfaces of the {PATH_TITLES[kind]} precompacts", "Sm / sigma_y",
+                "S / sigma_y", curves, missing,
+                f"Yield surfaces in (Sm, S) of the {PATH_TITLES[kind]} precompacts at "
+                "densities 0.8 and 0.9 (0.002 offset, the paper's section 4.4), the same "
+                "friction law (Coulomb mu = 0.1, 0.3, sticking) on both contacts while "
+                "compacting, unloading and probing, beside the paper's frictionless ones.",
+                note=SIGNED_NOTE, decorate=decorate)
+
+
 def make_figures(directory, histories: dict, helle=None) -> list[FigureResult]:
     """The beyond figures (FIGURES) from the beyond runs' histories {run name: History}."""
     d = Path(directory)
@@ -235,7 +334,17 @@ def make_figures(directory, histories: dict, helle=None) -> list[FigureResult]:
         out.append(figure_Sm(path, histories, d / f"beyond_Sm_{path}.png", helle))
     for path in FRICTION_PATHS:
         out.append(figure_friction(path, histories, d / f"beyond_friction_{path}.png"))
+    for q in FRICTION_CONTACT:
+        out.append(figure_friction_contact(q, histories, d / f"beyond_friction_uniaxial_{q}.png"))
     return out
+
+
+def yield_figures(directory, surfaces: dict) -> list[FigureResult]:
+    """The friction yield figures (FRICTION_YIELD_FIGURES) from {(law, kind, density):
+    SurfaceData}."""
+    return [figure_friction_yield(name.removeprefix("beyond_friction_yield_"), surfaces,
+                                  Path(directory) / f"{name}.png")
+            for name in FRICTION_YIELD_FIGURES]
 
 
 def section(out, runs_api, quick: bool, level_2d: int, helle=None, scheduler=None,

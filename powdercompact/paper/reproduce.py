@@ -172,6 +172,9 @@ class Groups:
     paths: dict[float, str] = field(default_factory=dict)  # psi/pi -> name
     probes: dict[tuple[str, float], list[str]] = field(default_factory=dict)
     directions: dict[tuple[str, float], list] = field(default_factory=dict)
+    # the beyond section's precompacts with friction: (law, kind, density) -> the precompact's
+    # run name, then its probes' (probed along the paper's directions)
+    friction_probes: dict[tuple[str, str, float], list[str]] = field(default_factory=dict)
 
 
 def _psi_of(scene: dict) -> float | None:
@@ -217,6 +220,11 @@ def build_specs(A, p: Plan) -> tuple[list, Groups]:
             g.probes[(kind, d)] = [s.name for s in runs]  # the precompact, then its probes
             g.directions[(kind, d)] = directions
             specs += runs
+        if WITH_BEYOND and not p.smooth:
+            for key, runs in beyond.friction_yield_specs(
+                    A.probing, base, directions, PROBE_STRAIN, p.probe_stepping).items():
+                g.friction_probes[key] = [s.name for s in runs]
+                specs += runs
     return specs, g
 
 
@@ -228,28 +236,43 @@ def _ok(histories, name):
 
 
 def _surfaces(A, histories, g: Groups) -> dict:
-    out = {}
-    for (kind, d), names in g.probes.items():
-        runs = {n: histories[n] for n in names if n in histories}
-        directions = g.directions.get((kind, d))
-        try:
-            raw = A.probing.yield_surface(runs, kind, d, method=YIELD_METHOD,
-                                          offset=YIELD_OFFSET, directions=directions)
-        except Exception as exc:  # a surface that cannot be built is reported missing
-            log.warning("yield surface %s %g: %s", kind, d, exc)
-            continue
-        s = F.as_surface(raw, kind, d, _plateau_strains(A, runs, kind, d, directions))
-        if s is not None and len(s.Sr):
-            out[(kind, d)] = s
+    """{(kind, density): SurfaceData} of the paper's precompacts."""
+    return {(kind, d): s for (kind, d), names in g.probes.items()
+            if (s := _surface(A, histories, names, kind, d, g.directions.get((kind, d))))
+            is not None}
+
+
+def _friction_surfaces(A, histories, g: Groups, surfaces: dict) -> dict:
+    """{(law, kind, density): SurfaceData} of the beyond section's precompacts with friction,
+    the frictionless ones the paper's own (``surfaces``)."""
+    out = {("frictionless", kind, d): s for (kind, d), s in surfaces.items()}
+    for (law, kind, d), names in g.friction_probes.items():
+        s = _surface(A, histories, names, kind, d, g.directions.get((kind, d)), names[0])
+        if s is not None:
+            out[(law, kind, d)] = s
     return out
 
 
-def _plateau_strains(A, runs, kind, d, directions):
+def _surface(A, histories, names, kind, d, directions, name=None):
+    """The SurfaceData of one precompact (its run ``name``, default the paper's name) and its
+    probes, None where it cannot be built (the figures and the report say it is missing)."""
+    runs = {n: histories[n] for n in names if n in histories}
+    try:
+        raw = A.probing.yield_surface(runs, kind, d, method=YIELD_METHOD,
+                                      offset=YIELD_OFFSET, directions=directions, name=name)
+    except Exception as exc:  # a surface that cannot be built is reported missing
+        log.warning("yield surface %s: %s", name or f"{kind} {d:g}", exc)
+        return None
+    s = F.as_surface(raw, kind, d, _plateau_strains(A, runs, kind, d, directions, name))
+    return s if s is not None and len(s.Sr) else None
+
+
+def _plateau_strains(A, runs, kind, d, directions, name=None):
     """Path strain at the start of each probe's plateau (sec. 4.4: 6e-4 to 2e-3), NaN where
     the plateau definition finds none; None if the surface cannot be built that way."""
     try:
         plateau = A.probing.yield_surface(runs, kind, d, method="plateau",
-                                          directions=directions)
+                                          directions=directions, name=name)
     except Exception as exc:
         log.info("plateau strains %s %g: %s", kind, d, exc)
         return None
@@ -399,6 +422,8 @@ def run_paper(out, quick: bool = False, fresh: bool = False, scheduler=None,
     if WITH_BEYOND and not smooth:
         log.info("paper: beyond the axisymmetric cell")
         figs += _beyond(out, p, A, scheduler, fresh)
+        figs += beyond.yield_figures(out / "figures",
+                                     _friction_surfaces(A, histories, g, surfaces))
     rows = with_errors(validation_rows(roles, surfaces), roles, surfaces, validation_rows)
     info = {"mode": "quick" if quick else "full", "mesh_level": p.level, "smooth": smooth,
             "created": datetime.now(UTC).isoformat(timespec="seconds"),

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from powdercompact.cells.measures_2d import mean_and_deviatoric
-from powdercompact.loadpaths.paths import Proportional, ProportionalParameters
+from powdercompact.loadpaths.paths import LOADPATHS, Proportional, ProportionalParameters
 from powdercompact.studies.loading import proportional, radial, stage, uniaxial, unload
 from powdercompact.studies.runs import RunSpec
 from powdercompact.studies.yield_point import YieldNotFound, YieldPoint, yield_point
@@ -45,9 +45,17 @@ MODEL_KEYS = ("scene", "geometry", "mesh", "material", "kinematics", "stepping",
 _KIND_PSI = {"isostatic": 1.25, "closed_die": 1.5}
 
 
-def _base(base: dict) -> dict:
-    """The model and option tables of ``base`` (its [load] and [walls] are the study's)."""
-    return {k: copy.deepcopy(v) for k, v in base.items() if k in MODEL_KEYS}
+def _base(base: dict, stage: dict | None = None) -> dict:
+    """The model and option tables of ``base`` (its [load] is the study's), and its
+    [walls.<label>] tables (shape, friction) of the walls ``stage`` has: every one for the
+    precompact (``stage`` None), the top wall alone on an Sr = 0 probe, the lateral one on Sz
+    = 0 (a probe's scene names no wall its stage leaves out)."""
+    out = {k: copy.deepcopy(v) for k, v in base.items() if k in MODEL_KEYS}
+    walls = {w: copy.deepcopy(v) for w, v in base.get("walls", {}).items()
+             if stage is None or w in LOADPATHS.get(stage["kind"]).walls}
+    if walls:
+        out["walls"] = walls
+    return out
 
 
 def precompact_name(kind, density: float) -> str:
@@ -114,9 +122,10 @@ def probe_specs(base: dict, kind, density: float, directions=DIRECTIONS, strain=
     pre = precompact_spec(base, kind, density, name)
     specs = [pre]
     for d in directions:
-        scene = _base(base)
+        reload = probe_stage(d, strain)
+        scene = _base(base, reload)
         scene["scene"] = {**scene.get("scene", {}), "name": probe_name(pre.name, d)}
-        scene["load"] = {"stage": [probe_stage(d, strain)]}
+        scene["load"] = {"stage": [reload]}
         st = scene.setdefault("stepping", {})
         st.update({"initial_increment": strain / 100, "max_increment": strain / 40})
         if st.get("min_increment", 1e-7) >= st["initial_increment"]:

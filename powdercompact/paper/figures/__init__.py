@@ -46,13 +46,18 @@ from powdercompact.paper.figures.drawing import draw
 from powdercompact.paper.figures.paths import _paths_figure as _paths_figure
 from powdercompact.paper.figures.paths import fig10a, fig10b, fig11a, fig11b, fig12
 from powdercompact.paper.figures.uniaxial import fig4a, fig4b, fig6a_cylinder, fig6a_sphere, fig6b
-from powdercompact.paper.figures.yield_surfaces import _surface_curves as _surface_curves
 from powdercompact.paper.figures.yield_surfaces import _surface_figure as _surface_figure
-from powdercompact.paper.figures.yield_surfaces import fig14, fig15, fig16, model_curves
+from powdercompact.paper.figures.yield_surfaces import (
+    fig14,
+    fig15,
+    fig16,
+    model_curves,
+    surface_curve,
+)
 
 __all__ = [
     "CSV_COLUMNS", "DENSITY_0", "PLANE_STRAIN_PZ", "SIGNED_NOTE", "Curve", "FigureResult",
     "SurfaceData", "as_surface", "columns", "draw", "fe_curve", "fig4a", "fig4b", "fig6a_cylinder",
     "fig6a_sphere", "fig6b", "fig7", "fig8a", "fig8b", "fig10a", "fig10b", "fig11a", "fig11b",
-    "fig12", "fig14", "fig15", "fig16", "model_curves", "signed",
+    "fig12", "fig14", "fig15", "fig16", "model_curves", "signed", "surface_curve",
 ]

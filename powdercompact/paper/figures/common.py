@@ -45,6 +45,9 @@ CSV_COLUMNS: dict[str, tuple[str, ...]] = {
     # friction at the contacts (paper/beyond.py, FRICTION_FIGURES)
     **{f"beyond_friction_{p}": ("series", "density", "Sm_sy")
        for p in ("closed_die", "isostatic")},
+    **{f"beyond_friction_uniaxial_{q}": ("series", "minus_Ez", q) for q in ("a_R0", "pz_sy")},
+    **{f"beyond_friction_yield_{p}": ("series", "Sm_sy_signed", "S_sy_signed")
+       for p in ("isostatic", "closed_die")},
 }
 
 

@@ -15,7 +15,8 @@ from powdercompact.paper.figures.drawing import draw
 
 _MODEL_LS = {"fleck": "--", "gurson": "-."}  # inside the model's stated validity
 
-def _surface_curves(s: SurfaceData, plane: str, label: str, style: dict) -> Curve:
+
+def surface_curve(s: SurfaceData, plane: str, label: str, style: dict) -> Curve:
     """The FE yield points of ``s`` around the origin, coloured by its precompaction path."""
     if plane == "rz":
         x, y = s.Sr, s.Sz
@@ -55,7 +56,7 @@ def _surface_figure(surfaces, keys, png, name, title, plane, models, caption,
         if s is None:
             missing.append(f"{kind} precompact {d:g}")
             continue
-        curves.append(_surface_curves(s, plane, f"FE {kind} precompact, density {d:g}", {}))
+        curves.append(surface_curve(s, plane, f"FE {kind} precompact, density {d:g}", {}))
     densities = sorted({d for _, d in keys})
     curves += model_curves(models, densities, plane)
     xl, yl = (("Sr / sigma_y", "Sz / sigma_y") if plane == "rz"
