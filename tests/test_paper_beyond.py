@@ -132,8 +132,9 @@ def test_the_friction_yield_figures_hold_every_law_and_density(tmp_path):
             rows = list(csv.reader(fh))
         assert tuple(rows[0]) == CSV_COLUMNS[f.name]
         assert {r[0] for r in rows[1:]} == beyond.series(f.name)
-        sticking = np.array([[float(r[1]), float(r[2])] for r in rows[1:]
-                             if r[0] == beyond.yield_label("sticking", 0.9)])
-        assert len(sticking) == 9 and np.abs(sticking[:, 0]).max() == pytest.approx(
-            1.3 * 0.9, rel=1e-12)
+        for k, law in enumerate(beyond.FRICTION_LAWS):  # each series is its own surface
+            for d in (0.8, 0.9):
+                Sm = [float(r[1]) for r in rows[1:] if r[0] == beyond.yield_label(law, d)]
+                assert len(Sm) == 9
+                assert np.abs(Sm).max() == pytest.approx((1.0 + 0.1 * k) * d, rel=1e-12)
     assert "sticking, density 0.8 surface" in beyond.yield_figures(tmp_path, {})[0].missing

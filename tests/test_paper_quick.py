@@ -137,7 +137,7 @@ FE_SERIES = {
     "fig16a": {s for s in PRECOMPACT_SERIES if "isostatic" in s},
     "fig16b": {s for s in PRECOMPACT_SERIES if "closed_die" in s},
     # the beyond section (paper/beyond.py): every cell the schema accepts, Helle on Sm
-    **{name: beyond.series(name) for name in beyond.FIGURES},
+    **{name: beyond.series(name) for name in beyond.FIGURES + beyond.FRICTION_YIELD_FIGURES},
 }
 
 

@@ -1181,6 +1181,30 @@ MUTATIONS = [
       "fields: list[Literal[VTK_FIELDS + FRICTION_FIELDS]] = Field(",
       "fields: list[Literal[VTK_FIELDS]] = Field(",
       (f"{FR}::test_the_friction_key_tells_what_is_wrong_and_what_is_allowed",)),
+    # friction in the paper's beyond section (issue 30): the probes' wall tables
+    # (studies/probing.py), the friction yield runs and the uniaxial friction runs
+    # (paper/beyond.py), the frictionless surfaces beside them (paper/reproduce.py)
+    M("probing.probe_keeps_the_unloaded_wall", "powdercompact/studies/probing.py",
+      'if stage is None or w in LOADPATHS.get(stage["kind"]).walls}',
+      'if stage is None or w not in LOADPATHS.get(stage["kind"]).walls}',
+      ("tests/test_studies.py::test_probes_keep_the_wall_tables_of_the_walls_they_load",)),
+    M("beyond.uniaxial_friction_on_the_lateral_wall", "powdercompact/paper/beyond.py",
+      '**friction_walls(law, ("top",) if path == "uniaxial" else ("top", "lateral"))}',
+      '**friction_walls(law, ("top", "lateral"))}',
+      ("tests/test_paper_beyond.py::"
+       "test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene",)),
+    M("beyond.friction_yield_runs_of_the_frictionless_law", "powdercompact/paper/beyond.py",
+      "for law in FRICTION_LAWS if FRICTION_LAWS[law] is not None",
+      "for law in FRICTION_LAWS",
+      ("tests/test_paper_beyond.py::test_the_friction_yield_runs_probe_every_precompact_with_"
+       "its_law_on_the_walls_it_loads",)),
+    M("beyond.yield_curve_of_another_density", "powdercompact/paper/beyond.py",
+      "s = surfaces.get((law, kind, d))", "s = surfaces.get((law, kind, 0.9))",
+      ("tests/test_paper_beyond.py::test_the_friction_yield_figures_hold_every_law_and_density",)),
+    M("reproduce.no_frictionless_surface_beside_friction", "powdercompact/paper/reproduce.py",
+      'out = {("frictionless", kind, d): s for (kind, d), s in surfaces.items()}',
+      "out = {}",
+      ("tests/test_paper_quick.py::test_quick_run_makes_every_figure_series_and_number",)),
 ]
 
 def _copy_tree(dest: Path) -> None:
