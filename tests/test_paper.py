@@ -230,19 +230,23 @@ def test_each_plan_asks_every_run_for_its_discretisation():
     """Every run of a plan (probes, precompacts and paths included) carries the plan's mesh and
     events: the full run the sphere's default (level 1, surface x 8, implicit; level 2 for the
     isostatic and closed-die paths, whose minima are read), --smooth level 3 with the same
-    surface and events, quick mode level 1 (2) unrefined with landed events."""
+    surface and events, quick mode level 1 (2) unrefined with landed events. The full and
+    smooth plans have the same paper runs; the full one adds the beyond section's friction
+    precompacts (3 laws x 4 precompacts, each probed along the 9 directions), which a smooth
+    run, drawing no beyond section, leaves out."""
     A = paper.api()
     want = {(False, False): ({1, 2}, 8, "implicit"), (False, True): ({3}, 8, "implicit"),
             (True, False): ({1, 2}, 1, "land")}
-    counts = set()
+    counts = {}
     for (quick, smooth), (levels, surface, events) in want.items():
         specs, _ = paper.build_specs(A, paper.plan(quick, smooth=smooth))
-        counts.add(len(specs) if not quick else None)
+        counts[quick, smooth] = len(specs)
         assert {spec.scene["mesh"]["level"] for spec in specs} == levels
         for spec in specs:
             assert spec.scene["mesh"]["surface_refinement"] == surface, spec.name
             assert spec.scene["stepping"]["contact_events"] == events, spec.name
-    assert len(counts - {None}) == 1 and max(counts - {None}) > 40  # the same runs, full/smooth
+    friction = 3 * len(paper.beyond.FRICTION_PRECOMPACTS) * (1 + len(A.probing.DIRECTIONS))
+    assert counts[False, True] > 40 and counts[False, False] == counts[False, True] + friction
 
 
 def test_a_smooth_full_run_keeps_the_package_table(tmp_path, monkeypatch):
@@ -325,15 +329,18 @@ def test_a_smooth_surface_has_no_corner_and_says_so():
 def test_a_full_run_draws_fig5_and_the_beyond_cell_at_level_3(monkeypatch, tmp_path):
     """The full plan runs level 1 with the surface x 8, but Fig. 5's fields need the level-3
     interior and the beyond section sets the level-3 unrefined axisymmetric cell beside the
-    octants (reproduce.FIG5_LEVEL, BEYOND_LEVEL); a quick run makes both at its own level."""
+    octants (reproduce.FIG5_LEVEL, BEYOND_LEVEL); a quick run makes both at its own level.
+    The section's friction runs take the plan's own model tables (a full run's default
+    discretisation), not the level-3 cell set beside the octants."""
     seen = {}
 
     def fig5(out, level, quick):
         seen["fig5"] = level
         return [tmp_path / f"{n}.png" for n in ("fig5a", "fig5b", "fig5c")]
 
-    def section(out, runs, quick, level, *args, **kwargs):
+    def section(out, runs, quick, level, base, *args, **kwargs):
         seen["beyond"] = level
+        seen["friction"] = base["mesh"]
         return []
 
     monkeypatch.setattr(paper, "fig5", fig5)
@@ -342,4 +349,5 @@ def test_a_full_run_draws_fig5_and_the_beyond_cell_at_level_3(monkeypatch, tmp_p
         p = paper.plan(quick)
         paper._fig5(tmp_path, p)
         paper._beyond(tmp_path, p, paper.api(), "serial", False)
-        assert seen == {"fig5": want, "beyond": want}, quick
+        assert seen == {"fig5": want, "beyond": want,
+                        "friction": {"level": p.level, "surface_refinement": p.surface}}, quick

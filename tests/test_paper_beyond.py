@@ -32,7 +32,10 @@ def test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene():
     assert list(beyond.cells()) == ["axisymmetric", *arrays]
     runs = SimpleNamespace(RunSpec=lambda name, scene: SimpleNamespace(name=name, scene=scene))
     for quick, level_3d in ((True, beyond.QUICK_LEVEL_3D), (False, beyond.FULL_LEVEL_3D)):
-        specs = beyond.specs(runs, quick, level_2d=1)
+        base = {"geometry": {"kind": "sphere"}, "material": {"model": "j2", "E": 1000.0},
+                "mesh": {"level": 2, "surface_refinement": 8},
+                "stepping": {"contact_events": "implicit"}}
+        specs = beyond.specs(runs, quick, 1, base)
         on = {(c, p) for c in beyond.cells() for p in beyond.PATHS if beyond.runs_on(c, p)}
         friction = {beyond.friction_run_name(law, p) for law in beyond.FRICTION_LAWS
                     for p in (*beyond.FRICTION_PATHS, "uniaxial")}
@@ -42,6 +45,9 @@ def test_every_schema_array_is_a_cell_and_every_run_is_a_valid_scene():
         assert {c for c, p in on if p == "uniaxial"} == set(beyond.cells()) - {"bcc", "fcc"}
         for s in specs:
             scene = Scene.model_validate(s.scene)  # each is a scene the runner accepts
+            if s.name in friction:  # the friction runs: the reproduction's discretisation
+                assert (scene.mesh.level, scene.mesh.surface_refinement) == (2, 8)
+                assert scene.stepping.contact_events == "implicit"
             if scene.geometry.kind == "sphere3d":
                 assert scene.mesh.level == level_3d and scene.mesh.element == "H8"
 

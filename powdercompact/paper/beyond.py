@@ -17,6 +17,7 @@ level of the mode.
 
 from __future__ import annotations
 
+import copy
 import logging
 import typing
 from pathlib import Path
@@ -122,15 +123,16 @@ def runs_on(cell: str, path: str) -> bool:
     return True
 
 
-def specs(runs_api, quick: bool, level_2d: int) -> list:
+def specs(runs_api, quick: bool, level_2d: int, base: dict) -> list:
     """RunSpecs of every (cell, path) the schema accepts: octants at the mode's 3D level, the
-    axisymmetric cell at ``level_2d``; then the friction runs (the axisymmetric cell at
-    ``level_2d``, every law of FRICTION_LAWS on every path of FRICTION_PATHS and uniaxial)."""
+    axisymmetric cell at ``level_2d``; then the friction runs (the axisymmetric cell on the
+    reproduction's model tables ``base``, every law of FRICTION_LAWS on every path of
+    FRICTION_PATHS and uniaxial)."""
     level_3d = QUICK_LEVEL_3D if quick else FULL_LEVEL_3D
     return [runs_api.RunSpec(run_name(cell, path), scene_of(
                 cell, path, level_2d if cell == "axisymmetric" else level_3d))
             for cell in cells() for path in PATHS if runs_on(cell, path)] + [
-        runs_api.RunSpec(friction_run_name(law, path), friction_scene(law, path, level_2d))
+        runs_api.RunSpec(friction_run_name(law, path), friction_scene(law, path, base))
         for path in (*FRICTION_PATHS, "uniaxial") for law in FRICTION_LAWS]
 
 
@@ -146,16 +148,12 @@ def friction_walls(law: str, walls=("top", "lateral")) -> dict:
     return {"walls": {w: {"friction": FRICTION_LAWS[law]} for w in walls}}
 
 
-def friction_scene(law: str, path: str, level: int) -> dict:
-    """The axisymmetric cell (Q4/P0 at ``level``) on ``path`` with the friction ``law`` on
-    the walls it loads (both; the top one alone on the uniaxial path), contact events held
-    implicitly."""
+def friction_scene(law: str, path: str, base: dict) -> dict:
+    """The axisymmetric cell on the model tables ``base`` (the reproduction's: a full one's
+    default discretisation, the paper's material) on ``path`` with the friction ``law`` on the
+    walls it loads (both; the top one alone on the uniaxial path)."""
     stage = FRICTION_UNIAXIAL if path == "uniaxial" else FRICTION_PATHS[path]
-    return {"geometry": {"kind": "sphere"},
-            "mesh": {"element": "Q4", "level": level, "surface_refinement": 1},
-            "material": {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0},
-            "stepping": {"contact_events": "implicit"},
-            "load": {"stage": [dict(stage)]},
+    return {**copy.deepcopy(base), "load": {"stage": [dict(stage)]},
             **friction_walls(law, ("top",) if path == "uniaxial" else ("top", "lateral"))}
 
 
@@ -347,9 +345,9 @@ def yield_figures(directory, surfaces: dict) -> list[FigureResult]:
             for name in FRICTION_YIELD_FIGURES]
 
 
-def section(out, runs_api, quick: bool, level_2d: int, helle=None, scheduler=None,
-            reuse=True) -> list[FigureResult]:
+def section(out, runs_api, quick: bool, level_2d: int, base: dict, helle=None,
+            scheduler=None, reuse=True) -> list[FigureResult]:
     """Run the beyond runs into ``out`` and draw their figures into ``out/figures``."""
-    histories = runs_api.run_many(specs(runs_api, quick, level_2d), out, scheduler=scheduler,
-                                  reuse=reuse, progress=True)
+    histories = runs_api.run_many(specs(runs_api, quick, level_2d, base), out,
+                                  scheduler=scheduler, reuse=reuse, progress=True)
     return make_figures(Path(out) / "figures", histories, helle)

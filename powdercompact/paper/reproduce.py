@@ -345,7 +345,7 @@ def _fig5(out: Path, p: Plan) -> list[F.FigureResult]:
 def _beyond(out: Path, p: Plan, A, scheduler, fresh) -> list[F.FigureResult]:
     try:
         return beyond.section(out, A.runs, p.quick, p.level if p.quick else BEYOND_LEVEL,
-                              _models().get("helle"),
+                              p.base(p.level), _models().get("helle"),
                               scheduler=scheduler, reuse=not fresh)
     except Exception as exc:  # the paper's own figures stand without them
         log.warning("beyond section failed: %s", exc)
