@@ -13,6 +13,13 @@ repository, so these figures do not draw them (their notes say so).
 The runs are their own (``runs/beyond_<cell>_<path>``): quick mode puts the octant at
 QUICK_LEVEL_3D, a full reproduction at FULL_LEVEL_3D; the axisymmetric cell takes the paper's
 level of the mode.
+
+Friction at the contacts (issue 30; docs/beyond.md, "Friction at the contacts"), the
+axisymmetric cell on the reproduction's own discretisation with Coulomb mu = 0.1, 0.3 or
+sticking contacts beside the paper's frictionless ones: Sm against density on the closed-die
+and isostatic paths (Figs. 7-8 with friction), a/R0 and pz against -Ez on the uniaxial path
+(Fig. 4), and the yield surfaces of the isostatic and closed-die precompacts at densities 0.8
+and 0.9 (Figs. 15-16; their runs go with the paper's probes, :func:`friction_yield_specs`).
 """
 
 from __future__ import annotations
