@@ -267,26 +267,30 @@ def test_the_friction_key_tells_what_is_wrong_and_what_is_allowed():
     assert _problems({"friction": {"coulomb": True}}) == [
         f"[walls.top] friction: coulomb must be a number (the coefficient mu), got True; "
         f"allowed: {ALLOWED}"]
-    curved = _problems({"shape": "sphere", "radius": 2.0, "friction": "sticking"})
-    assert curved == ["[walls.top] friction: wall 'top': friction 'sticking' is for walls whose "
-                      "normal is fixed (a plane); a sphere wall is curved, allowed: friction = "
-                      '"none"']
+    # curved walls take it in the sections (tests/test_curved_wall_friction.py)
+    assert _problems({"shape": "sphere", "radius": 2.0, "friction": "sticking"}) == []
+    assert _problems({"shape": "cylinder", "radius": 2.0, "friction": {"coulomb": 0.3}},
+                     geometry={"kind": "cylinder", "section": "plane_strain"}) == []
     assert _problems({"friction": "none"}, output={"fields": ["slip"]}) == [
         "[output] fields: 'slip' is a field of walls with friction; no wall of this scene has "
         'one ([walls.<label>] friction = "sticking" or {coulomb = mu})']
 
 
 def test_every_wall_shape_takes_friction_and_none_is_not_written():
-    """The key is ContactWall's: a wall class that declares nothing of it (here a sphere,
-    whose curvature refuses it, and a plane) has it, "none" by default; a scene writes
-    friction only when it is not "none" (its run.json as before the key)."""
+    """The key is ContactWall's: a wall class that declares nothing of it (here a sphere and
+    a plane) has it, "none" by default, curved or not; a wall in 3D refuses it by name; a
+    scene writes friction only when it is not "none" (its run.json as before the key)."""
     plane = PlaneWall("w", np.zeros(0, dtype=np.int64), 1.0)
     assert plane.friction == Friction() and not plane.friction.active
     plane.friction = {"coulomb": 0.25}
     assert plane.friction == Friction("coulomb", 0.25)
     sphere = SphereWall("s", np.zeros(0, dtype=np.int64), 1.0, radius=1.0)
-    with pytest.raises(ValueError, match="curved"):
-        sphere.friction = "sticking"
+    assert sphere.friction == Friction()
+    sphere.friction = "sticking"
+    assert sphere.friction == Friction("sticking")
+    cube = PlaneWall("x", np.zeros(0, dtype=np.int64), 1.0, normal=(-1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='in 3D allowed: "none"'):
+        cube.friction = "sticking"
     sc = Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.1}]},
                                "walls": {"top": {"friction": "none"}}})
     assert sc.to_dict()["walls"]["top"] == {"shape": "plane"} and sc.wall_friction() == {}

@@ -7,7 +7,8 @@ exactly (solver.active_set): an active node is held on the wall by a condition o
 displacement, in a nodal frame rotated to n where n is not along an axis (docs/theory.md
 section 8, "The contact protocol"). Every wall has a tangential law ``friction``
 (contact.friction: "none" by default, the paper's frictionless wall; "sticking"; Coulomb),
-declared here so that a plugin's wall takes it as a built-in does.
+declared here so that a plugin's wall takes it as a built-in does, plane or curved (in the
+sections; a curved wall's tangential law acts along its tangent at each held node).
 """
 
 from __future__ import annotations
@@ -100,10 +101,6 @@ class ContactWall(Declares, ABC):
     @friction.setter
     def friction(self, value) -> None:
         law = Friction.parse(value)
-        if law.active and self.curved:
-            raise ValueError(f"wall {self.label!r}: friction {law.to_scene()!r} is for walls "
-                             f"whose normal is fixed (a plane); a {self.name} wall is curved, "
-                             'allowed: friction = "none"')
         if law.active and self.dim != 2:
             raise ValueError(f"wall {self.label!r}: friction {law.to_scene()!r} is for the "
                              'sections (axisymmetric, plane strain); in 3D allowed: "none"')

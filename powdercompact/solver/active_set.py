@@ -143,7 +143,8 @@ def contact_constraints(base, walls, active, X, u0, friction=None) -> Constraint
         if w.curved:
             holds.append(hold)
         if friction is not None and w.friction.active:
-            tangents.append(fr.tangential(hold, frames, dim))
+            at = X[nodes] + u_nodes[nodes] if w.curved else None  # a curved wall's normal
+            tangents.append(fr.tangential(hold, frames, dim, at))
     slips = []
     for tan in tangents:
         states = friction[1][tan.wall.label][fr.candidate_index(tan.wall, tan.nodes)]
@@ -167,13 +168,24 @@ def contact_constraints(base, walls, active, X, u0, friction=None) -> Constraint
     if not holds:
         return Constraints(dofs, vals[first], frames, slip=slip, tangential=tangents)
     where = [np.searchsorted(dofs, h.dofs) for h in holds]
+    # the stuck tangential components of curved walls (their own, not another condition's):
+    # re-linearised with the normal ones, along the tangent of the frame at each iterate
+    sticks = []
+    for tan in tangents:
+        if tan.wall.curved:
+            states = friction[1][tan.wall.label][fr.candidate_index(tan.wall, tan.nodes)]
+            keep = (states == fr.STICK) & tan.own
+            if keep.any():
+                sticks.append((tan, keep, np.searchsorted(dofs, tan.tdof[keep])))
 
     def relinearise(u):
-        fr = dict(frames)
+        now = dict(frames)
         dv = np.zeros(len(dofs))
         for h, at in zip(holds, where, strict=True):
-            dv[at] = _corrections(h, X, u, fr)
-        return fr, dv
+            dv[at] = _corrections(h, X, u, now)
+        for tan, keep, at in sticks:
+            dv[at] = fr.stick_corrections(tan, keep, now, u, friction[0], dim)
+        return now, dv
 
     return Constraints(dofs, vals[first], frames, relinearise, slip=slip, tangential=tangents)
 

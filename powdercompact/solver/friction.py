@@ -21,6 +21,13 @@ the tangent unsymmetric; the linear solver is told so (solver.linear). In the se
 tangent has one component, so q is constant on a slip set and Newton on a fixed set is exact
 (the semi-smooth Newton of HSW 2008, section 3, in primal form). A sticking wall holds every
 node it touches; mu = 0 lets every node slip, with slip rows of coefficient 0.
+
+A curved wall (a sphere, a cylinder, a plugin's) acts the same way along its tangent at each
+held node, the second axis of the node's frame rotated to the wall normal there: the stick
+point is the point of the rigid wall where the node touched, which moves with the wall's
+translation, and w_T is the node's motion relative to the wall projected on the tangent at the
+iterate (backward Euler). Its stick condition is nonlinear like its normal one and is
+re-linearised with it at every Newton iteration (:func:`stick_corrections`).
 """
 
 from __future__ import annotations
@@ -42,7 +49,8 @@ class Tangential:
     normal local dof ``ndof`` and its share ``cn`` (+-1) of the wall normal (t_N = cn v_ndof);
     ``own``: the tangential component is not held by another condition (a symmetry plane or
     another wall's normal hold: the axis node of the top wall, a corner node), so that it is
-    the friction's (the others are left out of the states and measures)."""
+    the friction's (the others are left out of the states and measures); ``n`` the wall's unit
+    normal (n, dim) at each node (None: the fixed normal of a plane)."""
 
     wall: object
     nodes: np.ndarray
@@ -51,12 +59,20 @@ class Tangential:
     ndof: np.ndarray
     cn: np.ndarray
     own: np.ndarray | None = None
+    n: np.ndarray | None = None
 
     def owned(self) -> Tangential:
         """The nodes whose tangential component is the friction's."""
         keep = self.own if self.own is not None else np.ones(len(self.nodes), dtype=bool)
         return Tangential(self.wall, self.nodes[keep], self.tdof[keep], self.t[keep],
-                          self.ndof[keep], self.cn[keep], np.ones(int(keep.sum()), dtype=bool))
+                          self.ndof[keep], self.cn[keep], np.ones(int(keep.sum()), dtype=bool),
+                          None if self.n is None else self.n[keep])
+
+    def normals(self, dim) -> np.ndarray:
+        """(n, dim) the wall's unit normal at each node (a plane's is the same everywhere)."""
+        if self.n is not None:
+            return self.n
+        return self.wall.normal(np.zeros((len(self.nodes), dim)))
 
 
 @dataclass
@@ -107,15 +123,17 @@ def candidate_index(wall, nodes) -> np.ndarray:
     return np.array([where[int(i)] for i in np.asarray(nodes).tolist()], dtype=np.int64)
 
 
-def tangential(hold, frames, dim) -> Tangential:
+def tangential(hold, frames, dim, x=None) -> Tangential:
     """The tangential components of a hold (solver.active_set._Hold) in the sections: the
-    frame's axis other than the held one (its global vector: the frame's row, or e_j)."""
+    frame's axis other than the held one (its global vector: the frame's row, or e_j). x: the
+    positions (n, dim) of the hold's nodes where a curved wall was linearised (None: a plane,
+    the same normal everywhere)."""
     nodes = hold.nodes
     k = hold.dofs - dim * nodes
     j = 1 - k
     t = np.zeros((len(nodes), dim))
     cn = np.ones(len(nodes))
-    n = hold.wall.normal(np.zeros((len(nodes), dim)))  # a plane: the same normal everywhere
+    n = hold.wall.normal(np.zeros((len(nodes), dim)) if x is None else x)
     for row, i in enumerate(nodes.tolist()):
         if i in frames:
             t[row] = frames[i][j[row]]
@@ -123,7 +141,8 @@ def tangential(hold, frames, dim) -> Tangential:
         else:
             t[row, j[row]] = 1.0
             cn[row] = float(n[row, k[row]])
-    return Tangential(hold.wall, nodes, dim * nodes + j, t, hold.dofs, np.sign(cn))
+    return Tangential(hold.wall, nodes, dim * nodes + j, t, hold.dofs, np.sign(cn),
+                      n=None if x is None else n)
 
 
 def slip_increment(tan, X, u, start, dim) -> np.ndarray:
@@ -149,6 +168,19 @@ def stick_values(tan, start, dim) -> np.ndarray:
     return base + moved * (tan.t @ np.asarray(w.direction))
 
 
+def stick_corrections(tan, keep, frames, u, start, dim) -> np.ndarray:
+    """-w_T at u of the nodes ``keep`` of a curved wall's ``tan``, each with its tangent in the
+    re-linearised ``frames``: how far the stuck tangential components must still move, so
+    that Newton converges on t(x) . ((x - s d) - (x0 - s0 d)) = 0 with t at the converged x
+    (the node at its stick point on the wall), not on the tangent it was first held along."""
+    sub = Tangential(tan.wall, tan.nodes[keep], tan.tdof[keep], np.array(tan.t[keep]),
+                     tan.ndof[keep], tan.cn[keep])
+    for row, (i, d) in enumerate(zip(sub.nodes.tolist(), sub.tdof.tolist(), strict=True)):
+        if i in frames:
+            sub.t[row] = frames[i][d - dim * i]
+    return -slip_increment(sub, None, u, start, dim)
+
+
 def decide(tan, X, u_lin, r_lin, start, dim) -> np.ndarray:
     """The stick/slip state (STICK, +1, -1) of each node of ``tan`` at the linearised iterate
     u_lin with internal forces r_lin: the complementarity function of HSW 2008 with c -> 0+
@@ -163,7 +195,7 @@ def decide(tan, X, u_lin, r_lin, start, dim) -> np.ndarray:
         return np.ones(len(tan.nodes), dtype=np.int8)  # every node slips, with no force
     f = r_lin.reshape(-1, dim)[tan.nodes]
     t_T = np.einsum("ij,ij->i", tan.t, f)
-    n = tan.wall.normal(np.zeros((len(tan.nodes), dim)))
+    n = tan.normals(dim)
     cone = law.mu * np.maximum(np.einsum("ij,ij->i", n, f), 0.0)
     excess = np.abs(t_T) - cone
     # the edge's width: relative, and at least round-off of the wall's largest reaction (a node
@@ -188,7 +220,7 @@ def wall_measures(tan, X, u, f_int, start, dim) -> dict:
     """At a converged state: the slip increment w_T, the tangential reaction t_T (along t) and
     the normal one t_N of each node of ``tan``."""
     f = f_int.reshape(-1, dim)[tan.nodes]
-    n = tan.wall.normal(np.zeros((len(tan.nodes), dim)))
+    n = tan.normals(dim)
     return {"w_T": slip_increment(tan, X, u, start, dim),
             "t_T": np.einsum("ij,ij->i", tan.t, f),
             "t_N": np.einsum("ij,ij->i", n, f)}

@@ -115,6 +115,8 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
             return res
         u = u_try
         dv_c, rot = _relinearise(constraints, u, rot)
+        if _curved_slip(constraints):  # the slip equations in the frames of u, where they hold
+            r_norm = float(np.linalg.norm(constraints.combine(_local(rot, f - f_ext))[free]))
         f_ref = max(np.linalg.norm(f), np.linalg.norm(f_ext), opt.force_floor)
         res.residuals.append(r_norm / f_ref)
         log.debug("newton it %d: |r|/f_ref = %.3e", it, r_norm / f_ref)
@@ -161,6 +163,17 @@ def _correction(solver, rot, K, r, constraints, dv_c, u, res, contact):
 def _local(rot, u):
     """u in the nodal frames (v = R u), or u itself when no node is rotated."""
     return u if rot is None else rot @ u
+
+
+def _curved_slip(constraints) -> bool:
+    """Whether nodes may slip with a force on a curved wall: their slip equation t_T - mu q t_N
+    = 0 is along the wall's tangent at the node, so its residual is measured in the frames
+    re-linearised at the iterate (in the frames of the previous one it misses the frame's turn
+    times mu t_N: 6e-7 of t_N on a sphere indenter, mu = 0.1). Frictionless runs, planes and
+    mu = 0 (no force to turn: the frictionless wall's free component, measured as it is)
+    never take it."""
+    return constraints.slip is not None and constraints.relinearise is not None and any(
+        t.wall.curved and t.wall.friction.mu > 0 for t in constraints.tangential)
 
 
 def _relinearise(constraints, u, rot):
