@@ -10,9 +10,9 @@ its leading point at H, driven uniaxially; rollers on the axis and the mid-plane
   whatever equilibrium needs (no bound): a Coulomb wall with mu twice the largest |t_T| / t_N
   the sticking run mobilises (0.26, 0.27 measured) gives the sticking history identically;
 - Coulomb mu = 0.1 (Newton's tolerance 1e-10): every slipping node carries |t_T| = mu t_N to
-  1e-9 of the wall force (Newton's residual; measured 9e-11), against its slip (t_T w_T < 0),
-  and the dissipation is sum mu t_N |w_T| over the increments and slipping nodes to 1e-9
-  (measured 4e-10);
+  1e-9 of the wall force (Newton's residual; measured 5e-11 sphere, 4e-11 cylinder), against
+  its slip (t_T w_T < 0), and the dissipation is sum mu t_N |w_T| over the increments and
+  slipping nodes to 1e-9 (measured 6e-12, 2e-10);
 - mu = 0 gives the frictionless history to 1e-9 (measured 1e-14), events landed or implicit;
 - a restart keeps the slip history of a sphere with friction byte for byte.
 """

@@ -265,3 +265,19 @@ def test_a_resumed_run_keeps_its_wall_shapes(tmp_path):
             resume(Scene.model_validate(more | {"walls": {"top": top}}), ck)
     rest = resume(Scene.model_validate(more), ck)  # the same shape continues
     assert rest.status == "completed" and rest["Ez"][-1] == pytest.approx(-2e-3, abs=1e-12)
+
+
+@pytest.mark.parametrize("friction", ["sticking", {"coulomb": 0.1}])
+def test_the_example_punch_takes_friction_as_the_built_in_sphere(punch_entry_point, friction):
+    """A plugin's curved wall takes friction through the protocol alone (the punch defines no
+    friction code): with friction, sticking or Coulomb, its history (the friction columns
+    included) is the built-in sphere's to 1e-12, as without."""
+    histories = {}
+    for shape in ("spherical_punch", "sphere"):
+        data = _scene_dict(top={"shape": shape, "radius": 0.5, "friction": friction})
+        histories[shape] = run_scene(Scene.model_validate(data))
+        assert histories[shape].status == "completed"
+    assert "Tz_Fz" in histories["sphere"].columns
+    assert_same_history(histories["spherical_punch"], histories["sphere"])
+    slip = histories["sphere"]["slipz_R0"][-1]
+    assert slip > 0 if isinstance(friction, dict) else slip == 0

@@ -166,12 +166,12 @@ def _local(rot, u):
 
 
 def _curved_slip(constraints) -> bool:
-    """Whether nodes may slip with a force on a curved wall: their slip equation t_T - mu q t_N
-    = 0 is along the wall's tangent at the node, so its residual is measured in the frames
+    """Whether nodes slip with a force on a curved wall: their slip equation t_T - mu q t_N = 0
+    is along the wall's tangent at the node, so its residual is measured in the frames
     re-linearised at the iterate (in the frames of the previous one it misses the frame's turn
-    times mu t_N: 6e-7 of t_N on a sphere indenter, mu = 0.1). Frictionless runs, planes and
-    mu = 0 (no force to turn: the frictionless wall's free component, measured as it is)
-    never take it."""
+    times t_N: up to 2e-6 of the largest t_N under a sphere, mu = 0.1). Frictionless runs and
+    planes never take it, nor mu = 0: its slip row is the frictionless wall's free component,
+    measured as that one is, so that mu = 0 repeats the frictionless run."""
     return constraints.slip is not None and constraints.relinearise is not None and any(
         t.wall.curved and t.wall.friction.mu > 0 for t in constraints.tangential)
 
