@@ -13,6 +13,8 @@ its leading point at H, driven uniaxially; rollers on the axis and the mid-plane
   1e-9 of the wall force (Newton's residual; measured 5e-11 sphere, 4e-11 cylinder), against
   its slip (t_T w_T < 0), and the dissipation is sum mu t_N |w_T| over the increments and
   slipping nodes to 1e-9 (measured 6e-12, 2e-10);
+- a node stuck at a point inside a cylinder that has moved on since ends at the wall's point
+  it touched (the point's radial projection onto the wall, moved with it) to 1e-12 rho;
 - mu = 0 gives the frictionless history to 1e-9 (measured 1e-14), events landed or implicit;
 - a restart keeps the slip history of a sphere with friction byte for byte.
 """
@@ -24,6 +26,7 @@ import math
 import numpy as np
 import pytest
 
+from powdercompact.assembly.system import MechanicalSystem
 from powdercompact.cells.model_2d import UnitCellModel
 from powdercompact.cli import main
 from powdercompact.contact import CylinderWall, SphereWall
@@ -32,7 +35,9 @@ from powdercompact.loadpaths import Uniaxial, stop_rule
 from powdercompact.materials import J2, LinearElastic
 from powdercompact.mesh.rectangle import Rectangle
 from powdercompact.observers.checkpoint import RESTART_NAME, load_checkpoint
-from powdercompact.solver.friction import STICK
+from powdercompact.solver.active_set import solve_with_contact
+from powdercompact.solver.constraints import Constraints
+from powdercompact.solver.friction import STICK, FrictionStart
 from powdercompact.solver.newton import NewtonOptions
 from powdercompact.solver.stepping import StepOptions
 
@@ -103,6 +108,36 @@ def test_a_sticking_indenter_holds_every_node_where_it_touched(shape):
     rough, _ = _indent({"coulomb": 2.0 * max(ratios)}, shape)
     assert _bits(rough) == _bits(rows)
     assert all(not r["history"]["top.slip"].any() for r in rough)
+
+
+def test_a_stuck_node_goes_to_the_point_of_the_wall_it_touched_and_moves_with_it():
+    """A block 1 x 0.5 (16 x 4 Q4, elastic, plane strain, its base fixed) whose top nodes
+    within 0.2 of x = 0 stuck, inside the cylinder (radius 2, leading point at s0 = 0.49, 0.01
+    below the top face), at the committed state u = 0; the cylinder then moved to s = 0.47.
+    Each stays at the point of the rigid wall it touched: the radial projection of its stick
+    point x0 onto the wall at s0, moved with the wall, c(s) + rho (x0 - c(s0)) / |x0 - c(s0)|
+    (geometry: exact), to 1e-12 rho (measured 2e-16; without the re-linearisation of the stuck
+    components along the frames' turning tangent, 1.3e-8)."""
+    mesh = Rectangle(1.0, 0.5, 16, 4)
+    system = MechanicalSystem(mesh, LinearElastic(1000.0, 0.3), section="plane_strain",
+                              strain="finite")
+    X, top, bottom = mesh.nodes, np.sort(mesh.node_sets["top"]), mesh.node_sets["bottom"]
+    base = Constraints(np.sort(np.concatenate([2 * bottom, 2 * bottom + 1])),
+                       np.zeros(2 * len(bottom)))
+    s0, rho = 0.49, 2.0
+    wall = CylinderWall.facing("w", top, 0.47, (0.0, -1.0), radius=rho)
+    wall.friction = "sticking"
+    stuck = top[wall.gap(X[top], s0) < 0]
+    assert len(stuck) == 4
+    u0 = np.zeros(system.n_dofs)
+    res = solve_with_contact(system, u0, system.initial_state(), base, [wall], {"w": stuck},
+                             newton_options=NewtonOptions(),
+                             friction=FrictionStart(u0, {"w": s0}, {}))
+    assert res.converged and np.isin(stuck, res.active["w"]).all()
+    r0 = X[stuck] - wall.centre(s0)
+    target = wall.centre() + rho * r0 / np.linalg.norm(r0, axis=1)[:, None]
+    x = X[stuck] + res.u.reshape(-1, 2)[stuck]
+    assert np.abs(x - target).max() <= 1e-12 * rho
 
 
 @pytest.mark.parametrize("shape", list(SHAPES))

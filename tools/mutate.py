@@ -59,6 +59,7 @@ CRP = "tests/test_contact_report.py"
 CDEM = "tests/test_contact_dem.py"
 DS = "tests/test_docs_site.py::test_the_api_pages_document_every_public_class_and_function"
 FR = "tests/test_friction.py"
+CWF = "tests/test_curved_wall_friction.py"
 DP = "tests/test_docs_pages.py::test_a_quoted_number_holds_to_its_digits_only"
 
 
@@ -1205,6 +1206,31 @@ MUTATIONS = [
       'out = {("frictionless", kind, d): s for (kind, d), s in surfaces.items()}',
       "out = {}",
       ("tests/test_paper_quick.py::test_quick_run_makes_every_figure_series_and_number",)),
+    # --- friction on curved walls (issue 30): the tangent and normal at each node
+    # (solver/friction.py), the stuck component re-linearised (solver/active_set.py), the slip
+    # equations measured in the frames of the iterate (solver/newton.py), the wall's key ---
+    M("curvefric.curved_refused", "powdercompact/contact/wall.py",
+      "        if law.active and self.dim != 2:",
+      "        if law.active and (self.dim != 2 or self.curved):",
+      (f"{FR}::test_every_wall_shape_takes_friction_and_none_is_not_written",)),
+    M("curvefric.plane_normal_on_a_curved_wall", "powdercompact/solver/active_set.py",
+      "at = X[nodes] + u_nodes[nodes] if w.curved else None", "at = None",
+      (f"{CWF}::test_a_sticking_indenter_holds_every_node_where_it_touched",)),
+    M("curvefric.owned_drops_the_normals", "powdercompact/solver/friction.py",
+      "None if self.n is None else self.n[keep])", "None)",
+      (f"{CWF}::test_a_sticking_indenter_holds_every_node_where_it_touched",)),
+    M("curvefric.stick_not_relinearised", "powdercompact/solver/active_set.py",
+      "dv[at] = fr.stick_corrections(tan, keep, now, u, friction[0], dim)", "dv[at] = 0.0",
+      (f"{CWF}::test_a_stuck_node_goes_to_the_point_of_the_wall_it_touched_and_moves_with_it",)),
+    M("curvefric.stick_along_the_first_tangent", "powdercompact/solver/friction.py",
+      "            sub.t[row] = frames[i][d - dim * i]", "            pass",
+      (f"{CWF}::test_a_stuck_node_goes_to_the_point_of_the_wall_it_touched_and_moves_with_it",)),
+    M("curvefric.slip_measured_in_old_frames", "powdercompact/solver/newton.py",
+      "        if _curved_slip(constraints):", "        if False:",
+      (f"{CWF}::test_a_slipping_node_on_a_curved_wall_carries_mu_t_N_and_dissipates_it",)),
+    M("curvefric.mu_zero_in_new_frames", "powdercompact/solver/newton.py",
+      "t.wall.curved and t.wall.friction.mu > 0 for t in", "t.wall.curved for t in",
+      (f"{CWF}::test_mu_zero_on_a_curved_wall_is_frictionless",)),
 ]
 
 def _copy_tree(dest: Path) -> None:
