@@ -16,7 +16,9 @@ its leading point at H, driven uniaxially; rollers on the axis and the mid-plane
 - a node stuck at a point inside a cylinder that has moved on since ends at the wall's point
   it touched (the point's radial projection onto the wall, moved with it) to 1e-12 rho;
 - mu = 0 gives the frictionless history to 1e-9 (measured 1e-14), events landed or implicit;
-- a restart keeps the slip history of a sphere with friction byte for byte.
+- a restart keeps the slip history of a sphere with friction byte for byte;
+- a top cylinder of radius 1e6 with friction gives the plane's friction history (1e-4), and a
+  curved lateral wall tells its tangential force along +z, as the plane lateral does.
 """
 
 from __future__ import annotations
@@ -210,3 +212,76 @@ def test_a_restart_keeps_the_slip_history_on_a_sphere_byte_for_byte(tmp_path):
     assert a.keys() == b.keys() == {"top.state", "top.slip", "top.dissipation"}
     for k in a:
         assert a[k].dtype == b[k].dtype and a[k].tobytes() == b[k].tobytes(), k
+
+
+# a J2 cylinder (level 1, plane strain) in a closed die with Coulomb mu = 0.3 at both walls
+DIE = """\
+[geometry]
+kind = "cylinder"
+section = "plane_strain"
+[mesh]
+level = 1
+surface_refinement = 1
+[stepping]
+contact_events = "land"
+[material]
+model = "j2"
+[walls.lateral]
+friction = {coulomb = 0.3}
+[walls.top]
+friction = {coulomb = 0.3}
+%s
+[[load.stage]]
+kind = "closed_die"
+to_Ez = -0.15
+"""
+FRICTION_COLUMNS = ("Tz_Fz", "Tr_Fr", "Sz_sy", "slipz_R0", "slipr_R0", "Wf_syV0")
+
+
+def test_a_cylinder_of_radius_1e6_with_friction_gives_the_plane_s_history():
+    """A top cylinder of radius 1e6 R0 in place of the plane (friction at both walls): every
+    row's friction measures and load are the plane's to 1e-4 of the column's largest value
+    (its cap above the plane is R^2 / (2 rho) = 5e-7 R0 at the cell's edge; the loads of the
+    frictionless walls agree to 1e-4, tests/test_curved_wall_cell.py; measured 3e-5, the slips)."""
+    import tomllib
+
+    from powdercompact.runner import run_scene
+    from powdercompact.scene import Scene
+
+    runs = [run_scene(Scene.model_validate(tomllib.loads(DIE % top)))
+            for top in ("", 'shape = "cylinder"\nradius = 1e6')]
+    assert all(h.status == "completed" for h in runs) and len(runs[0]) == len(runs[1])
+    for key in FRICTION_COLUMNS:
+        a, b = (np.asarray(h[key], dtype=float) for h in runs)
+        ok = np.isfinite(a)
+        assert np.array_equal(ok, np.isfinite(b)), key
+        assert np.abs(a[ok] - b[ok]).max() <= 1e-4 * np.abs(a[ok]).max(), key
+
+
+def test_a_curved_lateral_wall_tells_its_tangential_force_along_plus_z():
+    """A lateral cylinder (radius 3, plane strain, sticking) in a closed die: its frame's
+    tangent, the normal turned by +90 degrees, points along -z, but t_T is told along +z as on
+    the plane lateral wall (docs/scene.md, Tr_Fr): the reaction along +-(-n_z, n_r) whose z
+    component is positive, n the wall's normal at the node, to 1e-12 of the largest."""
+    from powdercompact.loadpaths import ClosedDie
+    from powdercompact.mesh import QuarterDisk
+
+    model = UnitCellModel(QuarterDisk(level=1), J2(1000.0, 0.3, 1.0), section="plane_strain",
+                          shapes={"lateral": (CylinderWall, {"radius": 3.0})},
+                          friction={"lateral": "sticking"})
+    wall, seen = model.walls["lateral"], []
+
+    def check(inc):
+        nodes, _, _, t_T, _ = inc.friction["lateral"]
+        if not len(nodes):
+            return
+        x = model.mesh.nodes[nodes] + inc.cell.u.reshape(-1, 2)[nodes]
+        n = (x - wall.centre()) / np.linalg.norm(x - wall.centre(), axis=1)[:, None]
+        t = np.stack([-n[:, 1], n[:, 0]], axis=1)
+        t *= np.where(t[:, 1] < 0.0, -1.0, 1.0)[:, None]
+        f = inc.f_int.reshape(-1, 2)[nodes]
+        assert np.abs(t_T - np.einsum("ij,ij->i", t, f)).max() <= 1e-12 * np.abs(f).max()
+        seen.append(len(nodes))
+
+    Driver(model, observers=[check]).run(ClosedDie(), stop_rule(to_Ez=-0.2))
+    assert sum(seen) >= 10  # node-increments held (measured 25)

@@ -1231,6 +1231,9 @@ MUTATIONS = [
     M("curvefric.mu_zero_in_new_frames", "powdercompact/solver/newton.py",
       "t.wall.curved and t.wall.friction.mu > 0 for t in", "t.wall.curved for t in",
       (f"{CWF}::test_mu_zero_on_a_curved_wall_is_frictionless",)),
+    M("curvefric.tangent_told_along_the_frame", "powdercompact/solver/friction.py",
+      "sign = np.where(tan.t[:, j] < 0.0, -1.0, 1.0)", "sign = 1.0",
+      (f"{CWF}::test_a_curved_lateral_wall_tells_its_tangential_force_along_plus_z",)),
 ]
 
 def _copy_tree(dest: Path) -> None:

@@ -218,12 +218,20 @@ def slip_rows(tan, states) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def wall_measures(tan, X, u, f_int, start, dim) -> dict:
     """At a converged state: the slip increment w_T, the tangential reaction t_T (along t) and
-    the normal one t_N of each node of ``tan``."""
+    the normal one t_N of each node of ``tan``. On a curved wall w_T and t_T are told along
+    +-t, the sign of t . e_j with e_j the axis across the wall's direction of motion (the
+    frame's t, the normal turned by +90 degrees, is +r under a top punch but -z on a curved
+    lateral wall): +r on the top wall and +z on the lateral, as a plane's."""
     f = f_int.reshape(-1, dim)[tan.nodes]
     n = tan.normals(dim)
-    return {"w_T": slip_increment(tan, X, u, start, dim),
-            "t_T": np.einsum("ij,ij->i", tan.t, f),
-            "t_N": np.einsum("ij,ij->i", n, f)}
+    out = {"w_T": slip_increment(tan, X, u, start, dim),
+           "t_T": np.einsum("ij,ij->i", tan.t, f),
+           "t_N": np.einsum("ij,ij->i", n, f)}
+    if tan.n is not None:
+        j = 1 - int(np.argmax(np.abs(np.asarray(tan.wall.direction))))
+        sign = np.where(tan.t[:, j] < 0.0, -1.0, 1.0)
+        out["w_T"], out["t_T"] = sign * out["w_T"], sign * out["t_T"]
+    return out
 
 
 def decided(tangents, X, u_lin, r_lin, start, states, dim) -> tuple[dict, bool]:
