@@ -180,14 +180,15 @@ def test_none_leaves_the_frictionless_run_bitwise_unchanged():
         history_columns(("top",), "axisymmetric")) == {"Tz_Fz", "slipz_R0", "Wf_syV0"}
 
 
-@pytest.mark.parametrize("events,rough_tol", [("land", 1e-6), ("implicit", 1e-4)])
-def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events, rough_tol):
+@pytest.mark.parametrize("events", ["land", "implicit"])
+def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events):
     """Coulomb with mu = 0 gives the frictionless history (the wall force of every increment
-    to 1e-9 relative; slip rows of coefficient 0), mu = 1e4 the sticking one: with contact
-    events landed to 1e-6 (no node's |t_T| / t_N reaches 1e4; measured: identical); held
-    implicitly, the whole face arrives within the first increment, where a node the wall does
-    not push at an iterate (t_N <= 0) slips on the Coulomb wall and is held on the sticking
-    one, so the stick points differ by 1.3e-5 R0: measured 2.7e-5 on the force, bound 1e-4."""
+    to 1e-9 relative; slip rows of coefficient 0), mu = 1e4 the sticking one to 1e-6 (issue
+    30; no node's |t_T| / t_N reaches 1e4; measured: identical, both treatments of the contact
+    events). Held implicitly, the whole face arrives within the first increment: a node the
+    iterate puts into the wall sticks first on the Coulomb wall as on the sticking one (its
+    forces there, round-off, had it slip with mu t_N and the stick points differ by 1.3e-5
+    R0: 2.7e-5 on the force)."""
     free, _, _ = _upset("none", events=events)
     zero, _, _ = _upset({"coulomb": 0.0}, events=events)
     stuck, _, _ = _upset("sticking", events=events)
@@ -197,7 +198,7 @@ def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events, rough_t
         assert a["Lz"] == pytest.approx(b["Lz"], rel=1e-9, abs=1e-9 * SY)
         assert a["R_R0"] == pytest.approx(b["R_R0"], rel=1e-9)
     for a, b in zip(rough, stuck, strict=True):
-        assert a["Lz"] == pytest.approx(b["Lz"], rel=rough_tol, abs=rough_tol * SY)
+        assert a["Lz"] == pytest.approx(b["Lz"], rel=1e-6, abs=1e-6 * SY)
     assert stuck[-1]["Lz"] > 1.02 * free[-1]["Lz"]  # friction raises the load (measured 1.045x)
 
 

@@ -284,6 +284,8 @@ class ActiveSet:
                 return None
             states, moved = fr.decided(tangents, self.X, u + du, r_lin, self.friction,
                                        self.states, self.X.shape[1])
+            if changed:  # the forces of this iterate are not an arrival's: it sticks first
+                states = fr.arrived(states, self.walls, self.active, new)
             if moved and not changed:
                 # Only stick/slip states changed: a state may come back in a later correction
                 # (an iterate that overshot), so the guard against cycling is per correction.

@@ -247,6 +247,22 @@ def decided(tangents, X, u_lin, r_lin, start, states, dim) -> tuple[dict, bool]:
     return out, changed
 
 
+def arrived(states, walls, before, after) -> dict:
+    """``states`` with every node of ``after`` not in ``before`` (per wall with friction) set
+    to STICK: a node the linearised iterate puts into a wall was free there, so its t_T and
+    t_N at that iterate are round-off, not a contact's (off the cone's edge when the whole
+    face arrives at once and no reaction sets the edge's width); it sticks where it touched,
+    on a Coulomb wall as on a sticking one, until a correction solved with it held decides."""
+    out = dict(states)
+    for w in walls:
+        if w.friction.active and w.label in out:
+            new = np.setdiff1d(after[w.label], before[w.label])
+            if len(new):
+                out[w.label] = out[w.label].copy()
+                out[w.label][candidate_index(w, new)] = STICK
+    return out
+
+
 def initial_history(walls) -> dict:
     """The slip history (driver.CellState.friction) before any increment: nothing slipped."""
     out = {}
