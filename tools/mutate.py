@@ -1234,6 +1234,9 @@ MUTATIONS = [
     M("curvefric.tangent_told_along_the_frame", "powdercompact/solver/friction.py",
       "sign = np.where(tan.t[:, j] < 0.0, -1.0, 1.0)", "sign = 1.0",
       (f"{CWF}::test_a_curved_lateral_wall_tells_its_tangential_force_along_plus_z",)),
+    M("curvefric.arrival_decided_at_its_free_iterate", "powdercompact/solver/active_set.py",
+      "states = fr.arrived(states, self.walls, self.active, new)", "pass",
+      (f"{FR}::test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking",)),
 ]
 
 def _copy_tree(dest: Path) -> None:
