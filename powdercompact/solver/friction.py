@@ -252,10 +252,11 @@ def arrived(states, walls, before, after) -> dict:
     to STICK: a node the linearised iterate puts into a wall was free there, so its t_T and
     t_N at that iterate are round-off, not a contact's (off the cone's edge when the whole
     face arrives at once and no reaction sets the edge's width); it sticks where it touched,
-    on a Coulomb wall as on a sticking one, until a correction solved with it held decides."""
+    on a Coulomb wall as on a sticking one, until a correction solved with it held decides
+    (mu = 0 excepted: its nodes slip with no force, as on a frictionless wall)."""
     out = dict(states)
-    for w in walls:
-        if w.friction.active and w.label in out:
+    for w in walls:  # mu = 0 slips at every iterate, with no force: nothing to hold
+        if w.friction.active and w.label in out and (w.friction.sticking or w.friction.mu > 0):
             new = np.setdiff1d(after[w.label], before[w.label])
             if len(new):
                 out[w.label] = out[w.label].copy()
