@@ -180,14 +180,15 @@ def test_none_leaves_the_frictionless_run_bitwise_unchanged():
         history_columns(("top",), "axisymmetric")) == {"Tz_Fz", "slipz_R0", "Wf_syV0"}
 
 
-@pytest.mark.parametrize("events,rough_tol", [("land", 1e-6), ("implicit", 1e-4)])
-def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events, rough_tol):
+@pytest.mark.parametrize("events", ["land", "implicit"])
+def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events):
     """Coulomb with mu = 0 gives the frictionless history (the wall force of every increment
-    to 1e-9 relative; slip rows of coefficient 0), mu = 1e4 the sticking one: with contact
-    events landed to 1e-6 (no node's |t_T| / t_N reaches 1e4; measured: identical); held
-    implicitly, the whole face arrives within the first increment, where a node the wall does
-    not push at an iterate (t_N <= 0) slips on the Coulomb wall and is held on the sticking
-    one, so the stick points differ by 1.3e-5 R0: measured 2.7e-5 on the force, bound 1e-4."""
+    to 1e-9 relative; slip rows of coefficient 0), mu = 1e4 the sticking one to 1e-6 (issue
+    30; no node's |t_T| / t_N reaches 1e4; measured: identical, both treatments of the contact
+    events). Held implicitly, the whole face arrives within the first increment: a node the
+    iterate puts into the wall sticks first on the Coulomb wall as on the sticking one (its
+    forces there, round-off, had it slip with mu t_N and the stick points differ by 1.3e-5
+    R0: 2.7e-5 on the force)."""
     free, _, _ = _upset("none", events=events)
     zero, _, _ = _upset({"coulomb": 0.0}, events=events)
     stuck, _, _ = _upset("sticking", events=events)
@@ -197,7 +198,7 @@ def test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking(events, rough_t
         assert a["Lz"] == pytest.approx(b["Lz"], rel=1e-9, abs=1e-9 * SY)
         assert a["R_R0"] == pytest.approx(b["R_R0"], rel=1e-9)
     for a, b in zip(rough, stuck, strict=True):
-        assert a["Lz"] == pytest.approx(b["Lz"], rel=rough_tol, abs=rough_tol * SY)
+        assert a["Lz"] == pytest.approx(b["Lz"], rel=1e-6, abs=1e-6 * SY)
     assert stuck[-1]["Lz"] > 1.02 * free[-1]["Lz"]  # friction raises the load (measured 1.045x)
 
 
@@ -267,26 +268,30 @@ def test_the_friction_key_tells_what_is_wrong_and_what_is_allowed():
     assert _problems({"friction": {"coulomb": True}}) == [
         f"[walls.top] friction: coulomb must be a number (the coefficient mu), got True; "
         f"allowed: {ALLOWED}"]
-    curved = _problems({"shape": "sphere", "radius": 2.0, "friction": "sticking"})
-    assert curved == ["[walls.top] friction: wall 'top': friction 'sticking' is for walls whose "
-                      "normal is fixed (a plane); a sphere wall is curved, allowed: friction = "
-                      '"none"']
+    # curved walls take it in the sections (tests/test_curved_wall_friction.py)
+    assert _problems({"shape": "sphere", "radius": 2.0, "friction": "sticking"}) == []
+    assert _problems({"shape": "cylinder", "radius": 2.0, "friction": {"coulomb": 0.3}},
+                     geometry={"kind": "cylinder", "section": "plane_strain"}) == []
     assert _problems({"friction": "none"}, output={"fields": ["slip"]}) == [
         "[output] fields: 'slip' is a field of walls with friction; no wall of this scene has "
         'one ([walls.<label>] friction = "sticking" or {coulomb = mu})']
 
 
 def test_every_wall_shape_takes_friction_and_none_is_not_written():
-    """The key is ContactWall's: a wall class that declares nothing of it (here a sphere,
-    whose curvature refuses it, and a plane) has it, "none" by default; a scene writes
-    friction only when it is not "none" (its run.json as before the key)."""
+    """The key is ContactWall's: a wall class that declares nothing of it (here a sphere and
+    a plane) has it, "none" by default, curved or not; a wall in 3D refuses it by name; a
+    scene writes friction only when it is not "none" (its run.json as before the key)."""
     plane = PlaneWall("w", np.zeros(0, dtype=np.int64), 1.0)
     assert plane.friction == Friction() and not plane.friction.active
     plane.friction = {"coulomb": 0.25}
     assert plane.friction == Friction("coulomb", 0.25)
     sphere = SphereWall("s", np.zeros(0, dtype=np.int64), 1.0, radius=1.0)
-    with pytest.raises(ValueError, match="curved"):
-        sphere.friction = "sticking"
+    assert sphere.friction == Friction()
+    sphere.friction = "sticking"
+    assert sphere.friction == Friction("sticking")
+    cube = PlaneWall("x", np.zeros(0, dtype=np.int64), 1.0, normal=(-1.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match='in 3D allowed: "none"'):
+        cube.friction = "sticking"
     sc = Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.1}]},
                                "walls": {"top": {"friction": "none"}}})
     assert sc.to_dict()["walls"]["top"] == {"shape": "plane"} and sc.wall_friction() == {}
