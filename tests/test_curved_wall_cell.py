@@ -212,7 +212,8 @@ def test_the_indenter_on_a_refined_surface_stops_cleanly_where_its_thin_cells_gi
     the sphere's defaults): a Newton iterate once put the pole's node, held by the curved wall
     in its own frame, into the lateral wall, and the run ended in a traceback; it now stops as
     a solver failure, exit 1, one line, run.json "failed", the converged rows kept (recorded:
-    no convergence beyond Ez = -0.2809, where the unrefined mesh goes on to -0.335)."""
+    no convergence beyond Ez = -0.3487, the unrefined mesh's -0.335; it stopped at -0.2809 while
+    a shortened Newton step could leave a plane wall's new hold unmet, solver.newton._step)."""
     text = scene(radius=0.5, stop="to_Sz_sy = -0.5")
     text = text.replace("surface_refinement = 1", "surface_refinement = 8")
     path = tmp_path / "indenter.toml"
@@ -221,12 +222,12 @@ def test_the_indenter_on_a_refined_surface_stops_cleanly_where_its_thin_cells_gi
     assert main(["run", str(path), "--out", str(out), "--quiet"]) == 1
     err = capsys.readouterr().err
     assert "Traceback" not in err and err.count("\n") == 1
-    assert "no convergence beyond Ez = -0.28" in err
+    assert "no convergence beyond Ez = -0.348" in err
     info = json.loads((out / "run.json").read_text())
     assert info["status"] == "failed"
     rows = (out / "history.csv.part").read_text().splitlines()  # a failed run's rows
     last = dict(zip(rows[0].split(","), rows[-1].split(","), strict=True))
-    assert -0.2809 <= float(last["Ez"]) < -0.27
+    assert -0.3487 <= float(last["Ez"]) < -0.34
 
 
 def test_a_narrow_indenter_refuses_a_density_target(tmp_path, capsys):

@@ -458,6 +458,37 @@ def test_an_isostatic_precompact_between_sticking_walls_unloads_and_yields_as_fr
     assert pressures["sticking"] / pressures["none"] == pytest.approx(1.0, abs=0.05)
 
 
+def test_the_holds_are_met_at_convergence_when_a_new_set_comes_with_a_shortened_step(
+        monkeypatch):
+    """Level-2 sphere between sticking walls (contact events held implicitly), isostatic to
+    density 0.8 and unloaded: every converged Newton run meets every held component (normal
+    holds and stick points) to round-off, 1e-12 R0 (NewtonResult.held_error). A correction
+    that changes the set moves the constrained components to their new targets; the line
+    search shortened that part too and nothing imposed a linear condition again, so stuck
+    nodes stayed up to 0.016 R0 off their stick points in this unload (measured before
+    solver.newton._step took that part whole)."""
+    from powdercompact.loadpaths import Isostatic, Unload
+    from powdercompact.mesh import QuarterDisk
+    from powdercompact.solver import active_set
+    from powdercompact.solver.stepping import StepOptions
+
+    errors, newton = [], active_set.newton
+
+    def recorded(*args, **kwargs):
+        res = newton(*args, **kwargs)
+        if res.converged:
+            errors.append(res.held_error)
+        return res
+
+    monkeypatch.setattr(active_set, "newton", recorded)
+    model = UnitCellModel(QuarterDisk(level=2), J2(E, NU, SY),
+                          friction={"top": "sticking", "lateral": "sticking"})
+    driver = Driver(model, stepping=StepOptions(contact_events="implicit"))
+    driver.run(Isostatic(), stop_rule(to_density=0.8))
+    driver.run(Unload(), None)
+    assert len(errors) > 20 and max(errors) <= 1e-12
+
+
 @pytest.mark.parametrize("events", ["land", "implicit"])
 def test_a_closed_die_precompact_with_coulomb_contacts_unloads_and_reloads(events):
     """Level-2 sphere, mu = 0.3 at both contacts: closed die to density 0.85, unloaded to zero

@@ -1237,6 +1237,16 @@ MUTATIONS = [
     M("curvefric.arrival_decided_at_its_free_iterate", "powdercompact/solver/active_set.py",
       "states = fr.arrived(states, self.walls, self.active, new)", "pass",
       (f"{FR}::test_mu_zero_is_frictionless_and_a_very_large_mu_is_sticking",)),
+    # the line search takes a new set's step onto its targets whole (solver/newton.py)
+    M("newton.new_targets_shortened", "powdercompact/solver/newton.py",
+      "u + alpha * du + (1.0 - alpha) * du_c", "u + alpha * du + 0.0 * du_c",
+      (f"{FR}::test_the_holds_are_met_at_convergence_when_a_new_set_comes_with_a_shortened_"
+       "step",)),
+    M("newton.held_error_unmeasured", "powdercompact/solver/newton.py",
+      "res.held_error = float(np.abs(constraints.values",
+      "res.held_error = 0.0 * float(np.abs(constraints.values",
+      (f"{FR}::test_the_holds_are_met_at_convergence_when_a_new_set_comes_with_a_shortened_"
+       "step",)),
 ]
 
 def _copy_tree(dest: Path) -> None:

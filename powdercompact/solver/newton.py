@@ -50,6 +50,9 @@ class NewtonResult:
     retry_factor: float | None = None
     friction: dict | None = None  # walls with friction: {label: (nodes, states, w_T, t_T, t_N)}
     states: dict | None = None  # walls with friction: the stick/slip state of every candidate
+    # at convergence, the largest |target - value| of a constrained component (length): what
+    # the final correction left of the conditions, round-off when they are met
+    held_error: float = 0.0
 
     @property
     def iterations(self) -> int:
@@ -105,11 +108,11 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
     step = _correction(solver, rot, K, f - f_ext, constraints, dv_c, u, res, contact)
     if step is None:
         return res
-    du, constraints, rot, free, _ = step
+    du, constraints, rot, free, _, du_c = step
     r_prev = np.inf
     for it in range(opt.max_iterations + 1):
         u_try, f, K, resp, r_norm = _step(system, u, du, state0, f_ext, free, rot, opt, r_prev,
-                                          it, res.counts, constraints.combine)
+                                          it, res.counts, constraints.combine, du_c)
         if not np.isfinite(r_norm):
             res.message = "residual is not finite"
             return res
@@ -125,6 +128,8 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
         held = dv_c is None or np.linalg.norm(dv_c) <= 1e-3 * np.sqrt(opt.tol) * scale
         if r_norm <= opt.tol * f_ref and held and (small_du or r_norm <= 1e-3 * opt.tol * f_ref):
             res.converged, res.u, res.response, res.f_int, res.K = True, u, resp, f, K
+            res.held_error = float(np.abs(constraints.values - _local(rot, u)[constraints.dofs])
+                                   .max(initial=0.0))
             res.state = resp.state
             return res
         if res.residuals[-1] > opt.divergence or it == opt.max_iterations:
@@ -133,7 +138,7 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
         step = _correction(solver, rot, K, f - f_ext, constraints, dv_c, u, res, contact)
         if step is None:
             return res
-        du, constraints, rot, free, changed = step
+        du, constraints, rot, free, changed, du_c = step
         if changed:  # the line search compares residuals over the new free dofs
             r_prev = float(np.linalg.norm(constraints.combine(_local(rot, f - f_ext))[free]))
     res.message = f"no convergence in {opt.max_iterations} iterations " \
@@ -142,9 +147,11 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
 
 
 def _correction(solver, rot, K, r, constraints, dv_c, u, res, contact):
-    """(du, constraints, rotation, free mask, changed): the Newton correction at u, solved
-    again with the active set its linearised iterate calls for until the set agrees
-    (``contact``; None: the constraints as they are); None after a failed linear solve."""
+    """(du, constraints, rotation, free mask, changed, du_c): the Newton correction at u,
+    solved again with the active set its linearised iterate calls for until the set agrees
+    (``contact``; None: the constraints as they are); None after a failed linear solve.
+    du_c: when the set changed, the part of du that moves the constraints to their new targets
+    (global axes; None otherwise), which the line search takes whole (_step)."""
     n = len(r)
     changed = False
     if contact is not None:
@@ -154,10 +161,22 @@ def _correction(solver, rot, K, r, constraints, dv_c, u, res, contact):
         du = _solve(solver, rot, K, r, free, constraints, dv_c, res)
         new = None if du is None or contact is None else contact.hold(u, du, r + K @ du)
         if new is None:
-            return None if du is None else (du, constraints, rot, free, changed)
+            return None if du is None else (du, constraints, rot, free, changed,
+                                            _targets_step(constraints, dv_c, rot, n)
+                                            if changed else None)
         constraints, changed = new, True
         rot = constraints.rotation(n)
         dv_c = constraints.values - _local(rot, u)[constraints.dofs]
+
+
+def _targets_step(constraints, dv_c, rot, n):
+    """The increment (global axes) that puts the constraints of a new set on their targets:
+    dv_c on the constrained components, nothing on the free ones; None when there is none."""
+    if dv_c is None or not np.any(dv_c):
+        return None
+    dv = np.zeros(n)
+    dv[constraints.dofs] = dv_c
+    return dv if rot is None else rot.T @ dv
 
 
 def _local(rot, u):
@@ -261,16 +280,26 @@ def _free_block() -> _FreeBlock:
 
 
 def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts,
-          combine=lambda v: v):
+          combine=lambda v: v, du_c=None):
     """Apply du, backtracking (halving) while the free residual grows (not on the predictor);
-    combine: the slip equations of the constraints (Constraints.combine)."""
+    combine: the slip equations of the constraints (Constraints.combine). The part du_c that
+    puts the constraints of a new set on their targets (an arrival, a stick point) is taken
+    whole at every trial length: a linear condition is not imposed again (a curved wall's are,
+    but not the planes beside it), so a shortened one stayed unmet at convergence (a stuck node
+    off its stick point by up to 0.016 R0 in a sticking unload)."""
     alpha = 1.0
     for _ in range(opt.max_backtracks + 1):
-        u_try = u + alpha * du
+        u_try = u + alpha * du if du_c is None or alpha == 1.0 else \
+            u + alpha * du + (1.0 - alpha) * du_c
         counts.evaluations += 1
-        with np.errstate(all="ignore"):
-            f, K, resp = system.evaluate(u_try, state0)
-        r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext))[free]))
+        try:
+            with np.errstate(all="ignore"):
+                f, K, resp = system.evaluate(u_try, state0)
+        except ZeroDivisionError:  # the compiled material at an inverted point: no state there
+            f = K = resp = None
+            r_norm = np.inf
+        else:
+            r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext))[free]))
         if not opt.line_search or it == 0 or (np.isfinite(r_norm) and r_norm < r_prev):
             break
         alpha *= 0.5
