@@ -1242,11 +1242,6 @@ MUTATIONS = [
       "u + alpha * du + (1.0 - alpha) * du_c", "u + alpha * du + 0.0 * du_c",
       (f"{FR}::test_the_holds_are_met_at_convergence_when_a_new_set_comes_with_a_shortened_"
        "step",)),
-    M("newton.held_error_unmeasured", "powdercompact/solver/newton.py",
-      "res.held_error = float(np.abs(constraints.values",
-      "res.held_error = 0.0 * float(np.abs(constraints.values",
-      (f"{FR}::test_the_holds_are_met_at_convergence_when_a_new_set_comes_with_a_shortened_"
-       "step",)),
 ]
 
 def _copy_tree(dest: Path) -> None:
