@@ -20,6 +20,7 @@ from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.contact_events import deepest_entry, locate_contact
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.friction import FrictionStart, initial_history, updated_history
+from powdercompact.solver.friction_3d import updated_history as updated_history_3d
 from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
 from powdercompact.solver.newton import NewtonOptions
@@ -53,7 +54,8 @@ class CellState:
 
     friction: the slip history of the walls with friction ({} without): per wall label
     ``<label>.state`` the stick/slip state of each candidate node at the last increment
-    (solver.friction: 0 stick or not held, +-1 slipping), ``<label>.slip`` each candidate's
+    (solver.friction: 0 stick or not held, +-1 slipping; in 3D 1, solver.friction_3d),
+    ``<label>.slip`` each candidate's
     accumulated slip |w_T| (length), ``<label>.dissipation`` the energy friction dissipated,
     sum of mu t_N |w_T| over the increments (force x length, as the nodal forces are).
     """
@@ -116,7 +118,11 @@ def initial_cell(model) -> CellState:
 
 
 def friction_measures(model, history, results) -> dict:
-    """The unit-cell measures of friction (measures_2d.friction_measures) for ``model``."""
+    """The unit-cell measures of friction (measures_2d.friction_measures) for ``model``; a
+    model with measures of its own (the 3D cell's wall families) gives them."""
+    own = getattr(model, "friction_measures", None)
+    if own is not None:
+        return own(history, results)
     sy = getattr(model.material, "sigma_y", None) or 1.0
     volume = getattr(model, "volume", 1.0)
     return _friction_measures(model.R0, sy, volume, history, results)
@@ -251,7 +257,9 @@ class Driver:
         active = self._all(res.active or {})
         c.u, c.material, c.active = res.u, res.state, active
         if c.friction:
-            c.friction = updated_history(c.friction, res.friction, self.model.walls)
+            solid = self.model.mesh.nodes.shape[1] == 3  # tangents of two components
+            update = updated_history_3d if solid else updated_history
+            c.friction = update(c.friction, res.friction, self.model.walls)
         c.positions = {**c.positions, **positions}
         for label, pos in positions.items():  # where the committed solve put them
             self.model.walls[label].position = pos

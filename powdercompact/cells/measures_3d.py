@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from powdercompact.cells.measures_2d import contact_extent
+from powdercompact.cells.measures_2d import DISSIPATION_COLUMN, FRICTION_COLUMNS, contact_extent
 
 AXES = "xyz"
 # the wall normal to each axis, with its normal into the particle
@@ -25,6 +25,11 @@ INWARD = {"x": (-1.0, 0.0, 0.0), "y": (0.0, -1.0, 0.0), "z": (0.0, 0.0, -1.0)}
 # the unit cell's wall names (what the load paths drive) -> the cubic cell's walls
 FROM_PATH = {"top": ("z",), "lateral": ("x", "y")}
 ARRAYS = ("simple_cubic", "bcc", "fcc")
+# why the BCC and FCC cells refuse friction (the model and the scene say it by these words)
+LATTICE_FRICTION = ("friction is for the simple cubic cell's plane walls; the contacts of this "
+                    "array are lattice planes that turn with the cell's stretch, so the slip "
+                    "relative to them is not a translation along a fixed plane; allowed: "
+                    'friction = "none"')
 
 
 @dataclass(frozen=True)
@@ -347,3 +352,30 @@ def pressure_asymmetry(wall, xs, lam, area) -> float:
     M = (lam[:, None] * xi).sum(axis=0)
     M[c == 0.0] = 0.0  # the whole patch's moment and force are the octant's / share alike
     return float(np.linalg.norm(M) / (F * math.sqrt(area / math.pi)))
+
+
+def friction_measures_3d(R0, sy, volume, history, results) -> dict:
+    """The measures of the walls with friction per wall family (FRICTION_COLUMNS: "top" the
+    wall normal to z, "lateral" those normal to x and y), from the slip history
+    (driver.CellState.friction) and the increment's friction ({label: (nodes, states, w_T,
+    t_T, t_N)}, solver.friction_3d): T / F = sum |t_T| / sum t_N over the family's held nodes
+    (the friction coefficient the contacts mobilise, mu while every node slips: in the plane
+    the force has no one sign, so its size; nan without a held node), the largest slip a node
+    has accumulated over R0, and the dissipation over sigma_y V0 (V0 the octant's volume)."""
+    out, work = {}, 0.0
+    for family, labels in FROM_PATH.items():
+        mine = [k for k in labels if f"{k}.slip" in history]
+        if not mine:
+            continue
+        ratio, slip = FRICTION_COLUMNS[family]
+        T = N = 0.0
+        for k in mine:
+            held = (results or {}).get(k)
+            if held is not None:
+                T += float(np.sqrt(np.einsum("nk,nk->n", held[3], held[3])).sum())
+                N += float(held[4].sum())
+            work += float(history[f"{k}.dissipation"])
+        out[ratio] = T / N if N > 0 else math.nan
+        out[slip] = max(float(np.max(history[f"{k}.slip"], initial=0.0)) for k in mine) / R0
+    out[DISSIPATION_COLUMN] = work / (sy * volume)
+    return out

@@ -20,15 +20,17 @@ from powdercompact.cells.measures_3d import (
     AXES,
     FROM_PATH,
     INWARD,
+    LATTICE_FRICTION,
     LATTICES,
     contact_lines,
     contact_radius,
+    friction_measures_3d,
     initial_density,
     lattice_measures,
     measures,
     meridians,
 )
-from powdercompact.contact import LatticePlaneWall, PlaneWall
+from powdercompact.contact import Friction, LatticePlaneWall, PlaneWall
 from powdercompact.solver.constraints import Constraints
 
 
@@ -44,12 +46,14 @@ class CubicCellModel:
 
     walls: the unit cell's names among ("top", "lateral") this scene has; "lateral" makes the
     two walls normal to x and y. All start touching the particle at R0 (the three poles).
+    friction: {name: Friction or its scene spelling} for the walls ("top", "lateral": both
+    walls normal to x and y) that are not frictionless (solver.friction_3d enforces it).
     """
 
     section = "3d"
 
     def __init__(self, mesh, material, *, R0=1.0, strain="finite", pressure="P0",
-                 walls=("top", "lateral"), array="simple_cubic"):
+                 walls=("top", "lateral"), array="simple_cubic", friction=None):
         check_wall_names(walls, FROM_PATH)
         self.array = array
         self.density0 = initial_density(array)
@@ -61,6 +65,10 @@ class CubicCellModel:
         self.base = symmetry_constraints_3d(mesh)
         self.surface = np.asarray(mesh.node_sets["surface"])
         self.walls = self.make_walls(walls)
+        check_wall_names(friction or {}, walls)
+        for name, law in (friction or {}).items():
+            for k in self.wall_labels((name,)):
+                self.walls[k].friction = law
         self.lines = meridians(mesh.nodes, self.surface, mesh.node_sets)
         self.poles = {k: int(mesh.node_sets[f"pole_{k}"][0]) for k in AXES}
 
@@ -106,6 +114,11 @@ class CubicCellModel:
         for k in AXES:  # the whole wall's force (four octants: one particle contact)
             out[f"F{k}_syR02"] = out[f"L{k}"] / (sy * self.R0**2)
         return out
+
+    def friction_measures(self, history, results) -> dict:
+        """The friction's history columns per wall family (measures_3d.friction_measures_3d)."""
+        sy = getattr(self.material, "sigma_y", None) or 1.0
+        return friction_measures_3d(self.R0, sy, self.volume, history, results)
 
     @functools.cached_property
     def volume(self) -> float:
@@ -154,9 +167,11 @@ class LatticeCellModel(CubicCellModel):
     """
 
     def __init__(self, mesh, material, *, R0=1.0, strain="finite", pressure="P0",
-                 walls=("top", "lateral"), array="bcc", families=None):
+                 walls=("top", "lateral"), array="bcc", families=None, friction=None):
         if array not in LATTICES:
             raise ValueError(f"array {array!r}: built are {', '.join(LATTICES)}")
+        if any(Friction.parse(law).active for law in (friction or {}).values()):
+            raise ValueError(f"array {array!r}: {LATTICE_FRICTION}")
         self.lattice = LATTICES[array]
         self.families = tuple(families or self.lattice.families)
         self.L0 = self.lattice.half_side * float(R0)

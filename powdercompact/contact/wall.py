@@ -60,6 +60,8 @@ class ContactWall(Declares, ABC):
 
     name: ClassVar[str]
     curved: ClassVar[bool] = False
+    # how a flat wall's normal changes as it moves ("" : it does not), for friction's refusal
+    turns: ClassVar[str] = ""
     Parameters: ClassVar[type[Parameters]] = NoParameters
     sections: ClassVar[tuple[str, ...]] = ("axisymmetric", "plane_strain")
 
@@ -104,9 +106,10 @@ class ContactWall(Declares, ABC):
             raise ValueError(f"wall {self.label!r}: friction {law.to_scene()!r} is for walls "
                              f"whose normal is fixed (a plane); a {self.name} wall is curved, "
                              'allowed: friction = "none"')
-        if law.active and self.dim != 2:
-            raise ValueError(f"wall {self.label!r}: friction {law.to_scene()!r} is for the "
-                             'sections (axisymmetric, plane strain); in 3D allowed: "none"')
+        if law.active and self.turns:
+            raise ValueError(f"wall {self.label!r}: friction {law.to_scene()!r} is for walls "
+                             f"whose normal is fixed; a {self.name} wall {self.turns}, "
+                             'allowed: friction = "none"')
         self._friction = law
 
     def normal_forces(self, f_int: np.ndarray, nodes: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -268,6 +271,8 @@ class LatticePlaneWall(ContactWall):
 
     name = "lattice_plane"
     sections = ("3d",)
+    turns = ("turns with the cell's stretch (the bisector of a line of centres that "
+             "rotates), so the slip relative to it is not the solver's translation")
 
     def __init__(self, label, candidates, position, multiple, mirrors=True):
         self.label = label

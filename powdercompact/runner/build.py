@@ -122,8 +122,9 @@ def build_model(scene):
     if scene.geometry.kind == "sphere3d":
         cls = CubicCellModel if scene.geometry.array == "simple_cubic" else LatticeCellModel
         return cls(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
-                              strain=scene.kinematics.strain, pressure=scene.mesh.pressure,
-                              walls=scene.walls(), array=scene.geometry.array)
+                   strain=scene.kinematics.strain, pressure=scene.mesh.pressure,
+                   walls=scene.walls(), array=scene.geometry.array,
+                   friction=scene.wall_friction())
     return UnitCellModel(build_mesh(scene), build_material(scene), R0=scene.geometry.radius,
                          section=scene.geometry.section, strain=scene.kinematics.strain,
                          pressure=scene.mesh.pressure, walls=scene.walls(),

@@ -13,7 +13,7 @@ from powdercompact.cells.measures_2d import (
     density_at,
     particle_volume,
 )
-from powdercompact.cells.measures_3d import initial_density
+from powdercompact.cells.measures_3d import LATTICE_FRICTION, initial_density
 from powdercompact.contact import WALLS
 from powdercompact.errors import plain
 from powdercompact.loadpaths.paths import LOADPATHS
@@ -213,11 +213,15 @@ class Scene(_Table):
     def _shape_problems(self, wall: str, shape) -> list[str]:
         """A shape placed where the unit cell's wall would be, in the scene's section: refused
         by name where it does not exist (a sphere in plane strain, or as the lateral wall)."""
+        solid = self.geometry.kind == "sphere3d"
         try:
-            placed = shape.placed(wall, self.geometry.radius)
+            placed = shape.placed(wall, self.geometry.radius, solid)
             placed.check_section(self.geometry.section)
         except (TypeError, ValueError) as exc:
             return [f'[walls.{wall}] shape = "{shape.shape}": {exc}']
+        if solid and self.geometry.array in ("bcc", "fcc") and shape.law.active:
+            return [f'[walls.{wall}] friction: array = "{self.geometry.array}": '
+                    f"{LATTICE_FRICTION}"]
         try:
             shape.with_friction(placed)
         except ValueError as exc:

@@ -14,6 +14,8 @@ import numpy as np
 from pydantic import Discriminator, Field, Tag, field_validator
 
 from powdercompact.cells.measures_2d import INWARD
+from powdercompact.cells.measures_3d import FROM_PATH
+from powdercompact.cells.measures_3d import INWARD as INWARD_3D
 from powdercompact.contact import WALLS, ContactWall, Friction
 from powdercompact.scene.base import _Table
 from powdercompact.scene.plugins import DeclaredTable, declared_keys
@@ -60,11 +62,13 @@ class WallShape(DeclaredTable):
                 shapes.setdefault(key, []).append(f'"{name}" ({where})')
         return {key: "shape = " + " or ".join(found) for key, found in shapes.items()}
 
-    def placed(self, label: str, position: float) -> ContactWall:
+    def placed(self, label: str, position: float, solid: bool = False) -> ContactWall:
         """The wall placed as the unit cell places it (ContactWall.facing), on no nodes: how
-        the scene checks a shape fits the wall and section before any mesh exists."""
+        the scene checks a shape fits the wall and section before any mesh exists. ``solid``:
+        as the 3D cell places it (the top wall normal to z, a lateral one normal to x)."""
+        normal = INWARD_3D[FROM_PATH[label][0]] if solid else INWARD[label]
         return self.wall_class.facing(label, np.empty(0, dtype=np.int64), position,
-                                      INWARD[label], **self.parameters.model_dump())
+                                      normal, **self.parameters.model_dump())
 
     def with_friction(self, wall: ContactWall) -> ContactWall:
         """``wall`` with this table's friction (ValueError where its shape cannot take it)."""

@@ -18,6 +18,7 @@ import numpy as np
 
 from powdercompact.errors import vector
 from powdercompact.solver import friction as fr
+from powdercompact.solver import friction_3d as fr3
 from powdercompact.solver.constraints import Constraints, normal_frame
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.newton import newton
@@ -28,6 +29,12 @@ FRAME_TOL = 1e-9  # a wall normal this close to an axis of a node's existing fra
 # (a change repeats the run) decides. Stick and slip flipping from one correction to the next
 # kept a closed-die unload (mu = 0.3, level 2) from converging in 25 iterations.
 FRICTION_CORRECTIONS = 8
+
+
+def _friction(dim):
+    """The friction of a node of ``dim`` components: the sections' (solver.friction: one
+    tangential component) or the 3D cell's (solver.friction_3d: two)."""
+    return fr3 if dim == 3 else fr
 
 
 class FrameConflict(ValueError):
@@ -143,14 +150,14 @@ def contact_constraints(base, walls, active, X, u0, friction=None) -> Constraint
         if w.curved:
             holds.append(hold)
         if friction is not None and w.friction.active:
-            tangents.append(fr.tangential(hold, frames, dim))
+            tangents.append(_friction(dim).tangential(hold, frames, dim))
     slips = []
     for tan in tangents:
         states = friction[1][tan.wall.label][fr.candidate_index(tan.wall, tan.nodes)]
         stuck = states == fr.STICK
-        dofs.append(tan.tdof[stuck])
-        vals.append(fr.stick_values(tan, friction[0], dim)[stuck])
-        slips.append(fr.slip_rows(tan, states))
+        dofs.append(tan.tdof[stuck].ravel())  # in 3D both tangential components
+        vals.append(_friction(dim).stick_values(tan, friction[0], dim)[stuck].ravel())
+        slips.append(_friction(dim).slip_rows(tan, states))
     dofs[0], vals[0] = _base_in_frames(base, frames, dim)
     if tangents:
         others = np.concatenate(dofs[:len(dofs) - len(tangents)])  # base and normal holds
@@ -160,7 +167,9 @@ def contact_constraints(base, walls, active, X, u0, friction=None) -> Constraint
     vals = np.concatenate(vals)
     dofs, first = np.unique(dofs, return_index=True)
     slip = None
-    if slips:
+    if slips and dim == 3:
+        slip = fr3.slip_equations(slips, dofs, friction[0])
+    elif slips:
         rows, cols, coef = (np.concatenate(a) for a in zip(*slips, strict=True))
         free = ~np.isin(rows, dofs)  # a component held by another condition does not slip
         slip = (rows[free], cols[free], coef[free]) if free.any() else None
@@ -270,8 +279,8 @@ class ActiveSet:
                 tangents = [t.owned() for t in self.constraints(new, u).tangential]
             except FrameConflict:  # as below: the set is left to the converged state
                 return None
-            states, moved = fr.decided(tangents, self.X, u + du, r_lin, self.friction,
-                                       self.states, self.X.shape[1])
+            states, moved = _friction(self.X.shape[1]).decided(
+                tangents, self.X, u + du, r_lin, self.friction, self.states, self.X.shape[1])
             if moved and not changed:
                 # Only stick/slip states changed: a state may come back in a later correction
                 # (an iterate that overshot), so the guard against cycling is per correction.
@@ -368,12 +377,12 @@ def _friction_moved(aset, held, res) -> bool:
     with (True: a state changed, the run is repeated); store the friction of the result."""
     dim = aset.X.shape[1]
     tangents = [t.owned() for t in aset.constraints(held, res.u).tangential]
-    states, moved = fr.decided(tangents, aset.X, res.u, res.f_int, aset.friction,
-                               aset.states, dim)
+    states, moved = _friction(dim).decided(tangents, aset.X, res.u, res.f_int, aset.friction,
+                                           aset.states, dim)
     res.friction = {}
     for tan in tangents:
         at = fr.candidate_index(tan.wall, tan.nodes)
-        m = fr.wall_measures(tan, aset.X, res.u, res.f_int, aset.friction, dim)
+        m = _friction(dim).wall_measures(tan, aset.X, res.u, res.f_int, aset.friction, dim)
         res.friction[tan.wall.label] = (tan.nodes, aset.states[tan.wall.label][at].copy(),
                                         m["w_T"], m["t_T"], m["t_N"])
     res.states = {k: v.copy() for k, v in aset.states.items()}

@@ -37,15 +37,30 @@ class Constraints:
     slip: tuple | None = None
     tangential: list = field(default_factory=list)
 
-    def combine(self, v):
+    def combine(self, v, u=None):
         """The slip equations applied to a residual v or a matrix (rows) in the nodal frames:
-        v[rows] + coefficient x v[cols]; v itself without slipping nodes."""
+        v[rows] + coefficient x v[cols]; v itself without slipping nodes. In 3D ``slip`` is the
+        equations' own object (solver.friction_3d.SlipEquations), whose residual also reads
+        the displacements u (global axes)."""
         if self.slip is None:
             return v
+        if hasattr(self.slip, "combine"):
+            return self.slip.combine(v, None if u is None else self._local(u))
         rows, cols, coef = self.slip
         n = v.shape[0]
         P = sp.identity(n, format="csr") + sp.csr_matrix((coef, (rows, cols)), shape=(n, n))
         return (P @ v).tocsr() if sp.issparse(v) else P @ v
+
+    def linearise(self, u, r, K) -> None:
+        """Linearise slip equations that have their own object (3D) at the displacements u
+        (global axes), the residual r and the tangent K (nodal frames); the sections' rows are
+        linear, nothing to do."""
+        if self.slip is not None and hasattr(self.slip, "linearise"):
+            self.slip.linearise(self._local(u), r, K)
+
+    def _local(self, u):
+        rot = self.rotation(len(u))
+        return u if rot is None else rot @ u
 
     def rotation(self, n_dofs: int):
         """The sparse R of every node (v = R u), or None when no node is rotated."""

@@ -133,7 +133,7 @@ def newton(system, u0, state0, constraints, f_ext=None, options=None, solver=Non
             return res
         du, constraints, rot, free, changed = step
         if changed:  # the line search compares residuals over the new free dofs
-            r_prev = float(np.linalg.norm(constraints.combine(_local(rot, f - f_ext))[free]))
+            r_prev = float(np.linalg.norm(constraints.combine(_local(rot, f - f_ext), u)[free]))
     res.message = f"no convergence in {opt.max_iterations} iterations " \
                   f"(relative residual {res.residuals[-1]:.2e})"
     return res
@@ -149,7 +149,7 @@ def _correction(solver, rot, K, r, constraints, dv_c, u, res, contact):
         contact.begin()
     while True:
         free = _free_mask(n, constraints.dofs)
-        du = _solve(solver, rot, K, r, free, constraints, dv_c, res)
+        du = _solve(solver, rot, K, r, free, constraints, dv_c, res, u)
         new = None if du is None or contact is None else contact.hold(u, du, r + K @ du)
         if new is None:
             return None if du is None else (du, constraints, rot, free, changed)
@@ -172,11 +172,12 @@ def _relinearise(constraints, u, rot):
     return dv_c, Constraints.rotation_of(len(u), frames)
 
 
-def _solve(solver, rot, K, r, free, constraints, dv_c, res):
+def _solve(solver, rot, K, r, free, constraints, dv_c, res, u=None):
     """The correction du (global axes) for residual r with the constrained components moved by
     dv_c (None: not at all); None after a failed linear solve (res.message says why). The
     slip equations of walls with friction (``constraints.slip``) make the system unsymmetric:
-    it is solved as such (solver.linear), the frictionless one as before."""
+    it is solved as such (solver.linear), the frictionless one as before; in 3D they are
+    linearised at u first (solver.friction_3d)."""
     n = len(r)
     dv = np.zeros(n)
     dofs = constraints.dofs
@@ -185,7 +186,8 @@ def _solve(solver, rot, K, r, free, constraints, dv_c, res):
     if rot is not None:
         K, r = (rot @ K @ rot.T).tocsr(), rot @ r
     if constraints.slip is not None:
-        K, r = constraints.combine(K), constraints.combine(r)
+        constraints.linearise(u, r, K)
+        K, r = constraints.combine(K), constraints.combine(r, u)
     rhs = -r[free] - (K @ dv)[free] if dv_c is not None else -r[free]
     done = solver.factorisations
     linear = solver.solve if constraints.slip is None else solver.solve_unsymmetric
@@ -248,7 +250,7 @@ def _free_block() -> _FreeBlock:
 
 
 def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts,
-          combine=lambda v: v):
+          combine=lambda v, u=None: v):
     """Apply du, backtracking (halving) while the free residual grows (not on the predictor);
     combine: the slip equations of the constraints (Constraints.combine)."""
     alpha = 1.0
@@ -257,7 +259,7 @@ def _step(system, u, du, state0, f_ext, free, rot, opt, r_prev, it, counts,
         counts.evaluations += 1
         with np.errstate(all="ignore"):
             f, K, resp = system.evaluate(u_try, state0)
-        r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext))[free]))
+        r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext), u_try)[free]))
         if not opt.line_search or it == 0 or (np.isfinite(r_norm) and r_norm < r_prev):
             break
         alpha *= 0.5
