@@ -185,3 +185,159 @@ def test_a_block_let_along_its_load_slips_with_mu_N_along_the_load(mu, oblique):
     size = np.linalg.norm(w, axis=1)
     assert np.all(size > 89.0) and _angle(w, along).max() < 1e-9
     assert work == pytest.approx(mu * N * size.mean(), rel=1e-9)
+
+
+# -- the simple cubic octant --------------------------------------------------------------------
+MATERIAL = {"model": "j2", "E": 1000.0, "nu": 0.3, "sigma_y": 1.0}
+
+
+def _scene(friction=None, array="simple_cubic", to_density=0.56):
+    """A level-0 octant in closed die to ``to_density``, both wall families with ``friction``
+    (None: no [walls] table at all)."""
+    from powdercompact.scene import Scene
+
+    walls = {} if friction is None else {"walls": {"top": {"friction": friction},
+                                                   "lateral": {"friction": friction}}}
+    return Scene.model_validate({
+        "geometry": {"kind": "sphere3d", "array": array}, "mesh": {"level": 0},
+        "material": MATERIAL, **walls,
+        "load": {"stage": [{"kind": "closed_die", "to_density": to_density}]}})
+
+
+def _octant(friction=None, to_density=0.56):
+    """(measures of every increment, the model, the driver) of :func:`_scene` run."""
+    from powdercompact.driver import Driver
+    from powdercompact.loadpaths import ClosedDie, stop_rule
+    from powdercompact.runner.build import build_model
+
+    model = build_model(_scene(friction, to_density=to_density))
+    rows = []
+    driver = Driver(model, observers=[lambda inc: rows.append(dict(inc.measures))])
+    driver.run(ClosedDie(), stop_rule(to_density=to_density))
+    return rows, model, driver
+
+
+def _bits(rows):
+    return [[(k, np.float64(v).tobytes()) for k, v in sorted(r.items())] for r in rows]
+
+
+def test_none_is_the_frictionless_octant_bit_for_bit_and_mu_zero_its_history():
+    """friction = "none" on both families is the run without the key, bit for bit (measures,
+    displacements; no slip history, no friction columns); mu = 0 repeats its history, every
+    wall force to 1e-9 relative (slip rows of coefficient 0, solved by LU)."""
+    from powdercompact.observers.history import history_columns
+
+    plain, _, dp = _octant()
+    none, _, dn = _octant("none")
+    zero, model, _ = _octant({"coulomb": 0.0})
+    assert _bits(plain) == _bits(none)
+    assert dp.cell.u.tobytes() == dn.cell.u.tobytes() and dn.cell.friction == {}
+    assert len(zero) == len(plain)
+    for a, b in zip(zero, plain, strict=True):
+        for k in ("Lx", "Ly", "Lz"):
+            assert a[k] == pytest.approx(b[k], rel=1e-9, abs=1e-12)
+    walls = ("top", "lateral")
+    assert history_columns(walls, "3d", "simple_cubic") == history_columns(
+        walls, "3d", "simple_cubic", friction=())
+    assert set(history_columns(walls, "3d", "simple_cubic", friction=walls)) - set(
+        history_columns(walls, "3d", "simple_cubic")) == {
+        "Tz_Fz", "Tr_Fr", "slipz_R0", "slipr_R0", "Wf_syV0"}
+    assert {w.friction.mu for w in model.walls.values()} == {0.0}
+
+
+@pytest.mark.parametrize("friction", ["sticking", {"coulomb": 0.3}])
+def test_the_octant_in_closed_die_with_friction(friction):
+    """The level-0 octant to density 0.56 in closed die: the run converges, the contacts
+    mobilise T / F <= mu on the Coulomb walls (T = sum |t_T|, each node's |t_T| <= mu t_N to
+    the rim's width 1e-6; measured: the top patch slips at first contact, T / F = 0.3, and
+    sticks as it grows), slip and dissipation only grow, and a sticking wall lets no node slip
+    (slip 0, dissipation 0). (The axial stress at 0.56 is not raised: measured Sz / sigma_y
+    0.347 sticking, 0.360 frictionless; a stuck patch does not spread, as in the sections.)"""
+    rows, model, driver = _octant(friction)
+    assert rows[-1]["density"] == pytest.approx(0.56, abs=1e-9)
+    for key in ("Tz_Fz", "Tr_Fr", "slipz_R0", "slipr_R0", "Wf_syV0"):
+        assert key in rows[-1]
+    ratios = [r["Tz_Fz"] for r in rows if not math.isnan(r["Tz_Fz"])]
+    assert ratios
+    slips = [r["slipz_R0"] for r in rows]
+    work = [r["Wf_syV0"] for r in rows]
+    assert np.all(np.diff(slips) >= 0) and np.all(np.diff(work) >= -1e-15)
+    if friction == "sticking":
+        assert max(slips) == 0.0 and max(work) == 0.0
+    else:
+        assert max(ratios) <= 0.3 * (1 + 1e-6) and max(ratios) > 0.29
+        assert slips[-1] > 0 and work[-1] > 0
+
+
+def test_the_lattice_cells_refuse_friction_by_name():
+    """BCC and FCC contacts are lattice planes that turn with the stretch: friction there is
+    refused by the scene, by key, and by the model; "none" is taken."""
+    from powdercompact.cells.measures_3d import LATTICE_FRICTION
+    from powdercompact.scene import SceneError
+
+    for array in ("bcc", "fcc"):
+        with pytest.raises(SceneError) as err:
+            _scene("sticking", array=array, to_density=0.8)
+        assert err.value.problems == [
+            f'[walls.{w}] friction: array = "{array}": {LATTICE_FRICTION}'
+            for w in ("top", "lateral")]
+        assert _scene("none", array=array, to_density=0.8).wall_friction() == {}
+    from powdercompact.cells.model_3d import LatticeCellModel
+    from powdercompact.contact import LatticePlaneWall
+
+    with pytest.raises(ValueError, match="turn with the cell's stretch"):
+        LatticeCellModel(None, None, friction={"top": "sticking"})  # before any mesh is read
+    wall = LatticePlaneWall("n111", np.zeros(0, dtype=np.int64), (1.0, 1.0, 1.0), (1, 1, 1))
+    with pytest.raises(ValueError, match="turns with the cell's stretch"):
+        wall.friction = {"coulomb": 0.3}
+    wall.friction = "none"
+
+
+OCTANT_SCENE = """[geometry]
+kind = "sphere3d"
+[mesh]
+level = 0
+[material]
+model = "j2"
+E = 1000.0
+nu = 0.3
+sigma_y = 1.0
+[walls.top]
+friction = {coulomb = 0.3}
+[walls.lateral]
+friction = "sticking"
+[output]
+checkpoint_every = 3
+[[load.stage]]
+kind = "closed_die"
+to_density = 0.55
+"""
+
+
+def test_a_restart_of_the_octant_keeps_the_slip_history_byte_for_byte(tmp_path):
+    """Killed after 13 increments (restart checkpoint at step 12) and resumed: the history,
+    its friction columns included, and the last checkpoint's slip history are the straight
+    run's, byte for byte."""
+    from test_resume import interrupted_copy
+
+    from powdercompact.cli import main
+    from powdercompact.observers.checkpoint import RESTART_NAME, load_checkpoint
+
+    scene = tmp_path / "scene.toml"
+    scene.write_text(OCTANT_SCENE)
+    out = tmp_path / "straight"
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
+    history = (out / "history.csv").read_bytes()
+    header = history.splitlines()[0].split(b",")
+    assert {b"Tz_Fz", b"Tr_Fr", b"slipz_R0", b"slipr_R0", b"Wf_syV0"} <= set(header)
+    killed = interrupted_copy((scene, out, history), tmp_path / "k", 13)
+    ck = load_checkpoint(killed / RESTART_NAME)
+    assert ck.cell.step == 12 and set(ck.cell.friction) == {
+        f"{k}.{q}" for k in "xyz" for q in ("state", "slip", "dissipation")}
+    assert ck.cell.friction["z.slip"].max() > 0
+    assert main(["run", str(scene), "--out", str(killed), "--quiet", "--resume"]) == 0
+    assert (killed / "history.csv").read_bytes() == history
+    a, b = (load_checkpoint(d / RESTART_NAME).cell.friction for d in (out, killed))
+    assert a.keys() == b.keys()
+    for k in a:
+        assert a[k].dtype == b[k].dtype and a[k].tobytes() == b[k].tobytes(), k
