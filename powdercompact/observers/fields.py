@@ -243,14 +243,17 @@ def _cell_fields(inc, fields, layout) -> dict:
 def solid_fields(inc, fields=DEFAULT_FIELDS) -> tuple[dict, dict]:
     """(point_data, cell_data) of a 3D cell's increment: ``stress`` (e, 6) as (xx, yy, zz, xy,
     yz, xz), ``von_mises``, ``pressure``, ``eff_plastic_strain`` as in 2D, and
-    ``contact_status`` the sum of 1, 2, 4 for a node held by the wall normal to x, y, z
-    (``contact_pressure`` is a section field: not written in 3D)."""
+    ``contact_status`` the sum of 1, 2, 4 for a node held by the wall normal to x, y, z, and
+    with friction ``slip`` as in 2D (``contact_pressure`` and ``tangential_traction`` are
+    section fields, with tributary lengths: not written in 3D)."""
     point, cell = {}, {}
     if "contact_status" in fields:
         status = np.zeros(len(inc.model.mesh.nodes), dtype=np.int64)
         for bit, label in enumerate("xyz"):
             status[inc.cell.active.get(label, [])] += 1 << bit
         point["contact_status"] = status
+    if "slip" in fields and inc.cell.friction:
+        point["slip"] = slip(inc)
     cell |= _cell_fields(inc, fields, _solid_stress_components)
     return point, cell
 
