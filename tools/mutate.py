@@ -59,6 +59,7 @@ CRP = "tests/test_contact_report.py"
 CDEM = "tests/test_contact_dem.py"
 DS = "tests/test_docs_site.py::test_the_api_pages_document_every_public_class_and_function"
 FR = "tests/test_friction.py"
+F3 = "tests/test_friction_3d.py"
 DP = "tests/test_docs_pages.py::test_a_quoted_number_holds_to_its_digits_only"
 
 
@@ -1067,7 +1068,7 @@ MUTATIONS = [
       "tan.own = ~np.isin(tan.tdof, others)", "tan.own = np.ones(len(tan.tdof), dtype=bool)",
       (f"{FR}::test_a_slipping_face_carries_mu_times_the_normal_force",)),
     M("friction.residual_without_slip_rows", "powdercompact/solver/newton.py",
-      "r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext))[free]))",
+      "r_norm = float(np.linalg.norm(combine(_local(rot, f - f_ext), u_try)[free]))",
       "r_norm = float(np.linalg.norm(_local(rot, f - f_ext)[free]))",
       (f"{FR}::test_a_slipping_face_carries_mu_times_the_normal_force",)),
     M("friction.ldl_tried_on_slip_rows", "powdercompact/solver/newton.py",
@@ -1205,6 +1206,44 @@ MUTATIONS = [
       'out = {("frictionless", kind, d): s for (kind, d), s in surfaces.items()}',
       "out = {}",
       ("tests/test_paper_quick.py::test_quick_run_makes_every_figure_series_and_number",)),
+    # --- friction on the 3D cell's plane walls: powdercompact/solver/friction_3d.py (the
+    # tangential 2-vectors, the slip equations and their linearisation), its measures
+    # (cells/measures_3d.py) and the lattice cells' refusal (scene/model.py) ---
+    M("friction3d.rim_slip_with_the_motion", "powdercompact/solver/friction_3d.py",
+      'slip = np.where(edge, np.einsum("nk,nk->n", t_T, w_T) < 0.0, excess > 0.0)',
+      'slip = np.where(edge, np.einsum("nk,nk->n", t_T, w_T) > 0.0, excess > 0.0)',
+      (f"{F3}::test_a_block_let_along_its_load_slips_with_mu_N_along_the_load",
+       f"{F3}::test_a_block_in_partial_slip_stays_and_newton_converges_quadratically")),
+    M("friction3d.force_along_the_slip", "powdercompact/solver/friction_3d.py",
+      "G = t_T - (self.mu * t_N)[:, None] * unit", "G = t_T + (self.mu * t_N)[:, None] * unit",
+      (f"{F3}::test_a_block_let_along_its_load_slips_with_mu_N_along_the_load",)),
+    M("friction3d.trial_with_the_slip", "powdercompact/solver/friction_3d.py",
+      "xi = t_T - self.c[:, None] * w", "xi = t_T + self.c[:, None] * w",
+      (f"{F3}::test_a_block_let_along_its_load_slips_with_mu_N_along_the_load",
+       f"{F3}::test_a_block_in_partial_slip_stays_and_newton_converges_quadratically")),
+    M("friction3d.direction_not_linearised", "powdercompact/solver/friction_3d.py",
+      "e_vals = np.concatenate([(-beta[:, None, None] * proj)[pair],",
+      "e_vals = np.concatenate([(0.0 * proj)[pair],",
+      (f"{F3}::test_a_block_in_partial_slip_stays_and_newton_converges_quadratically",)),
+    M("friction3d.no_kinematic_block", "powdercompact/solver/friction_3d.py",
+      "self._B = sp.csr_matrix((((self.c * beta)[:, None, None] * proj)[pair], (rows, cols)),",
+      "self._B = sp.csr_matrix(((0.0 * proj)[pair], (rows, cols)),",
+      (f"{F3}::test_a_block_in_partial_slip_stays_and_newton_converges_quadratically",)),
+    M("friction3d.normal_share_ignored", "powdercompact/solver/friction_3d.py",
+      "cn[row] = float(n[row, k[row]])", "cn[row] = 1.0",
+      (f"{F3}::test_the_octant_in_closed_die_with_friction",)),
+    M("friction3d.dissipation_sign", "powdercompact/solver/friction_3d.py",
+      '- float(np.einsum("nk,nk->n", t_T, w_T)[slipping].sum()))',
+      '+ float(np.einsum("nk,nk->n", t_T, w_T)[slipping].sum()))',
+      (f"{F3}::test_the_octant_in_closed_die_with_friction",)),
+    M("friction3d.ratio_of_squares", "powdercompact/cells/measures_3d.py",
+      'T += float(np.sqrt(np.einsum("nk,nk->n", held[3], held[3])).sum())',
+      'T += float(np.einsum("nk,nk->n", held[3], held[3]).sum())',
+      (f"{F3}::test_the_octant_in_closed_die_with_friction",)),
+    M("friction3d.lattice_taken", "powdercompact/scene/model.py",
+      'if solid and self.geometry.array in ("bcc", "fcc") and shape.law.active:',
+      'if False:',
+      (f"{F3}::test_the_lattice_cells_refuse_friction_by_name",)),
 ]
 
 def _copy_tree(dest: Path) -> None:

@@ -1,5 +1,6 @@
 """Measures of the simple cubic cell in 3D: the sphere octant between three symmetry planes and
-three rigid frictionless walls normal to x, y and z (docs/theory.md section 11).
+three rigid walls normal to x, y and z, frictionless unless said (docs/theory.md section 11;
+their friction's measures: :func:`friction_measures_3d`).
 
 The cell's octant is [0, Lx] x [0, Ly] x [0, Lz]; the wall normal to axis k is at L_k (the
 particle's extent along k when the stage has no such wall). Per wall: the octant's force F_k,

@@ -5,7 +5,7 @@ holds a node's tangential motion while the wall holds its normal one (docs/theor
 8, "Friction at the walls"): "none" leaves it free; "sticking" holds the node where it
 touched; Coulomb with coefficient mu holds it while |t_T| <= mu t_N and lets it slip with the
 tangential force mu t_N against the slip otherwise, the stick or slip of every held node decided
-inside the Newton iteration (solver.friction).
+inside the Newton iteration (solver.friction; solver.friction_3d on the 3D cell's planes).
 """
 
 from __future__ import annotations
