@@ -251,8 +251,9 @@ def test_the_octant_in_closed_die_with_friction(friction):
     mobilise T / F <= mu on the Coulomb walls (T = sum |t_T|, each node's |t_T| <= mu t_N to
     the rim's width 1e-6; measured: the top patch slips at first contact, T / F = 0.3, and
     sticks as it grows), slip and dissipation only grow, and a sticking wall lets no node slip
-    (slip 0, dissipation 0). (The axial stress at 0.56 is not raised: measured Sz / sigma_y
-    0.347 sticking, 0.360 frictionless; a stuck patch does not spread, as in the sections.)"""
+    (slip 0, dissipation 0); the frames' slip field is the slip history's, node by node. (The
+    axial stress at 0.56 is not raised: measured Sz / sigma_y 0.347 sticking, 0.360
+    frictionless; a stuck patch does not spread, as in the sections.)"""
     rows, model, driver = _octant(friction)
     assert rows[-1]["density"] == pytest.approx(0.56, abs=1e-9)
     for key in ("Tz_Fz", "Tr_Fr", "slipz_R0", "slipr_R0", "Wf_syV0"):
@@ -267,6 +268,14 @@ def test_the_octant_in_closed_die_with_friction(friction):
     else:
         assert max(ratios) <= 0.3 * (1 + 1e-6) and max(ratios) > 0.29
         assert slips[-1] > 0 and work[-1] > 0
+    # the frames' slip field is the slip history's, per node (summed over the walls exactly)
+    from powdercompact.observers.fields import solid_fields
+
+    point, _ = solid_fields(driver.last, ("contact_status", "slip"))
+    expected = np.zeros(len(model.mesh.nodes))
+    for k, w in model.walls.items():
+        np.add.at(expected, w.candidates, driver.cell.friction[f"{k}.slip"])
+    assert np.array_equal(point["slip"], expected)
 
 
 def test_the_lattice_cells_refuse_friction_by_name():
