@@ -52,11 +52,11 @@ class _Loaded:
     nodes: the residual f_int - f_ext of the system protocol, so that a held node's residual
     is the wall's reaction."""
 
-    def __init__(self, mesh, Q):
+    def __init__(self, mesh, Q, tangential=T):
         self.inner = MechanicalSystem(mesh, LinearElastic(1000.0, 0.3), section="3d",
                                       strain="small")
         self.mesh, self.n_dofs = mesh, self.inner.n_dofs
-        load = Q @ np.array([T * math.cos(PHI), T * math.sin(PHI), -N])
+        load = Q @ np.array([tangential * math.cos(PHI), tangential * math.sin(PHI), -N])
         self.f_ext = np.tile(load / len(mesh.nodes), len(mesh.nodes))
 
     def initial_state(self):
@@ -67,19 +67,21 @@ class _Loaded:
         return f - self.f_ext, K, resp
 
 
-def _block(mu, slides=None, oblique=False):
-    """The block on the wall z = 0 (turned by Q), every bottom node held; ``slides``: the top
-    face's in-plane displacements along the load, one increment each (None: no pusher).
+def _block(mu, slides=None, oblique=False, tangential=T):
+    """The block on the wall z = 0 (turned by Q), every bottom node held, the wall's friction
+    Coulomb with ``mu`` (or the law ``mu`` names: "sticking"), the tangential load
+    ``tangential``; ``slides``: the top face's in-plane displacements along the load, one
+    increment each (None: no pusher).
     Returns (last result, Q, the top nodes, the load's direction, dissipation of the last
     increment, its slip increments (k, 3) in global axes)."""
     Q = _turn(oblique)
     mesh = Box((1.0, 1.0, 0.5), (4, 4, 2))
     mesh.nodes = np.ascontiguousarray(mesh.nodes @ Q.T)
-    system = _Loaded(mesh, Q)
+    system = _Loaded(mesh, Q, tangential)
     bottom, top = np.sort(mesh.node_sets["z0"]), np.sort(mesh.node_sets["z1"])
     n, along = Q @ np.array([0.0, 0.0, 1.0]), Q @ np.array([math.cos(PHI), math.sin(PHI), 0.0])
     wall = PlaneWall("floor", bottom, 0.0, normal=n)
-    wall.friction = {"coulomb": mu}
+    wall.friction = mu if isinstance(mu, str) else {"coulomb": mu}
     u0, states, active, res = np.zeros(system.n_dofs), {}, {"floor": bottom}, None
     frame = normal_frame(n)
     for slide in slides or [None]:
@@ -158,6 +160,21 @@ def test_a_block_in_partial_slip_stays_and_newton_converges_quadratically(obliqu
     r = res.residuals
     # the last residual is round-off (2e-16), below the square of the one before
     assert r[-1] < 1e-12 and all(r[k + 1] <= 10.0 * r[k] ** 2 for k in range(len(r) - 2))
+
+
+@pytest.mark.parametrize("oblique", [False, True])
+def test_a_sticking_wall_holds_the_block_under_any_tangential_load(oblique):
+    """"sticking" holds both tangential components where the nodes touched: under T = 1.5 N
+    (the load's moment lifts the trailing edge off: 15 of the 25 nodes stay held, measured, and
+    no Coulomb coefficient below 1.5 would hold the block) no held node moves along the wall
+    (1e-12) and the wall takes -T along the load and N (statics, 1e-9)."""
+    res, Q, _, along, _, _ = _block("sticking", oblique=oblique, tangential=1.5 * N)
+    assert res.converged
+    nodes, states, w_T, _, _ = res.friction["floor"]
+    assert not states.any() and np.abs(w_T).max() < 1e-12
+    force, normal = _wall_force(res, Q)
+    assert normal == pytest.approx(N, rel=1e-9)
+    np.testing.assert_allclose(force, -1.5 * N * along, rtol=0, atol=1e-9 * N)
 
 
 def test_a_block_cannot_stay_when_mu_is_below_T_over_N():
