@@ -141,8 +141,8 @@ def test_a_block_in_partial_slip_stays_and_newton_converges_quadratically(obliqu
     slip direction found by the slip equations (angle below 1e-9, measured 8e-16, on slips of
     1e-5 to 5e-5 whose directions spread over 0.56 rad).
     The slip directions differ from node to node and Newton converges quadratically on them:
-    each residual below 10 times the square of the one before (measured 1.3e-2, 4.6e-5,
-    2.1e-9, then round-off 2e-16: ratios 0.29 and 0.97)."""
+    each residual below 10 times the square of the one before (measured 4.2e-2, 8.8e-3,
+    5.1e-5, 1.7e-9, then round-off 2e-16: ratios 5.0, 0.66, 0.65)."""
     res, Q, _, along, _, _ = _block(0.45, oblique=oblique)
     assert res.converged
     force, normal = _wall_force(res, Q)
@@ -293,6 +293,27 @@ def test_the_octant_in_closed_die_with_friction(friction):
     for k, w in model.walls.items():
         np.add.at(expected, w.candidates, driver.cell.friction[f"{k}.slip"])
     assert np.array_equal(point["slip"], expected)
+
+
+def test_a_coulomb_octant_costs_what_the_frictionless_one_does_and_unloads():
+    """Closed die to density 0.7 and unloaded (level 0, mu = 0.3 on both families): the run
+    costs at most 1.1 times the frictionless run's factorisations (measured 240 against 237;
+    before a slipping node that an iterate moved with its force was held by HSW's stick
+    branch, the slip equations' direction came near xi = 0 there and it took 361), with no
+    cut-back, and the unload brings every wall load below 1e-6 of its peak (slipping back:
+    friction dissipates more while it unloads)."""
+    from powdercompact.loadpaths import Unload
+
+    costs = {}
+    for friction in ("none", {"coulomb": 0.3}):
+        rows, model, driver = _octant(friction, to_density=0.7)
+        costs[str(friction)] = driver.counts.factorisations
+        peak, loaded = rows[-1]["Sz_sy"], rows[-1].get("Wf_syV0")
+        driver.run(Unload(), None)
+        assert driver.cutbacks == 0
+        assert abs(rows[-1]["Sz_sy"]) <= 1e-6 * peak and abs(rows[-1]["Sx_sy"]) <= 1e-6 * peak
+    assert rows[-1]["Wf_syV0"] > loaded > 0
+    assert costs[str({"coulomb": 0.3})] <= 1.1 * costs["none"]
 
 
 def test_the_lattice_cells_refuse_friction_by_name():

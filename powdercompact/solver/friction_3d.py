@@ -23,7 +23,12 @@ linearisation (HSW 2008, section 3, on the slip set; the return map's projector 
 
 the rows of the tangential components times K plus a kinematic block on the node's own
 tangential components: Newton on a fixed set of states is Newton's method, and at w_T = 0 (a
-node that starts to slip) the direction is the force's, with no singularity. A node whose
+node that starts to slip) the direction is the force's, with no singularity. G is HSW's
+function divided by max(mu t_N, |xi|): where an iterate moves a slipping node with its force
+so far that |xi| < mu t_N, G is its other branch t_T - xi = c w_T, the node held, so that xi
+never comes near 0, where the direction has none (there Newton on a fixed set wandered for 25
+iterations: a level-1 octant in closed die took 1096 factorisations, against 428 with the
+branch and 426 frictionless); the state is decided again on the converged state. A node whose
 other tangential component is held by another condition (a symmetry plane) slips along the one
 it has: P = 0 there and G is the sections' t_T - mu q t_N, q = sign(xi).
 """
@@ -189,8 +194,9 @@ def slip_equations(slips, held, start) -> SlipEquations | None:
 
 class SlipEquations:
     """The slip equations of the slipping nodes in the nodal frames (Constraints.slip in 3D):
-    the tangential rows of the residual replaced by G = t_T - mu t_N xi / |xi| (module
-    docstring), the tangent by its linearisation at the last :meth:`linearise`.
+    the tangential rows of the residual replaced by G = t_T - mu t_N xi / |xi| (c w_T inside
+    the disc |xi| < mu t_N; module docstring), the tangent by its linearisation at the last
+    :meth:`linearise`.
 
     a: (k,) the normal local dof of each node; b: (k, 2) its tangential ones, ``mask`` (k, 2)
     1 where the component slips (0: held by another condition); cn: the normal's share (+-1);
@@ -205,19 +211,27 @@ class SlipEquations:
         self._P = self._B = None
 
     def _direction(self, v, r):
-        """(t_T, t_N, xi^, |xi|) at local displacements v and residual r (xi^ = 0 where xi = 0)."""
+        """(t_T, t_N, xi, xi^, |xi|, rim) at local displacements v and residual r (xi^ = 0 where
+        xi = 0); rim: |xi| >= mu t_N with xi != 0, the slip branch of HSW's function."""
         b = np.where(self.mask > 0, self.b, self.a[:, None])  # a held component reads nothing
         t_T = r[b] * self.mask
         w = (v[b] - self.w0) * self.mask
         xi = t_T - self.c[:, None] * w
         size = np.sqrt(np.einsum("nk,nk->n", xi, xi))
         safe = np.where(size > 0.0, size, 1.0)
-        return t_T, self.cn * r[self.a], xi / safe[:, None], size
+        t_N = self.cn * r[self.a]
+        rim = (size > 0.0) & (size >= self.mu * t_N)
+        return t_T, t_N, xi, xi / safe[:, None], size, rim
 
     def residual(self, r, v):
-        """The residual r (local) with the slipping components' rows replaced by G."""
-        t_T, t_N, unit, _ = self._direction(v, r)
-        G = t_T - (self.mu * t_N)[:, None] * unit
+        """The residual r (local) with the slipping components' rows replaced by G: HSW's
+        function over max(mu t_N, |xi|), t_T - mu t_N xi / |xi| on the slip branch and t_T -
+        xi = c w_T (the node held) inside it, where an iterate moves a slipping node with its
+        force (the branches meet at |xi| = mu t_N; the node's state is decided again on the
+        converged state)."""
+        t_T, t_N, xi, unit, size, rim = self._direction(v, r)
+        G = np.where(rim[:, None], t_T - (self.mu * t_N)[:, None] * unit, t_T - xi)
+        G = np.where((size == 0.0)[:, None], t_T, G)
         out = np.array(r, dtype=np.float64)
         on = self.mask > 0
         out[self.b[on]] = G[on]
@@ -231,9 +245,14 @@ class SlipEquations:
             d = np.abs(K.diagonal())[np.where(on, self.b, 0)] * self.mask
             c = d.sum(axis=1) / self.mask.sum(axis=1)
             self.c = np.where(c > 0.0, c, 1.0)
-        _, t_N, unit, size = self._direction(v, r)
-        beta = np.where(size > 0.0, self.mu * t_N / np.where(size > 0.0, size, 1.0), 0.0)
-        proj = (self.mask[:, :, None] * np.eye(2)[None]) - unit[:, :, None] * unit[:, None, :]
+        _, t_N, _, unit, size, rim = self._direction(v, r)
+        eye = self.mask[:, :, None] * np.eye(2)[None]
+        # the slip branch: beta = mu t_N / |xi| on P = I - xi^ xi^T; inside it G = c w_T:
+        # beta = 1 on I (no force rows, c on the slip); xi = 0 with t_N <= 0: G = t_T
+        beta = np.where(rim, self.mu * t_N / np.where(size > 0.0, size, 1.0),
+                        np.where(size > 0.0, 1.0, 0.0))
+        proj = np.where(rim[:, None, None], eye - unit[:, :, None] * unit[:, None, :], eye)
+        unit = np.where(rim[:, None], unit, 0.0)
         pair = on[:, :, None] & on[:, None, :]
         rows = np.broadcast_to(self.b[:, :, None], pair.shape)[pair]
         cols = np.broadcast_to(self.b[:, None, :], pair.shape)[pair]
