@@ -238,15 +238,27 @@ def _bits(rows):
     return [[(k, np.float64(v).tobytes()) for k, v in sorted(r.items())] for r in rows]
 
 
-def test_none_is_the_frictionless_octant_bit_for_bit_and_mu_zero_its_history():
+def test_none_is_the_frictionless_octant_bit_for_bit_and_mu_zero_its_history(monkeypatch):
     """friction = "none" on both families is the run without the key, bit for bit (measures,
-    displacements; no slip history, no friction columns); mu = 0 repeats its history, every
-    wall force to 1e-9 relative (slip rows of coefficient 0, solved by LU)."""
+    displacements; no slip history, no friction columns, never the unsymmetric solve: the
+    Cholesky as before); mu = 0 repeats its history, every wall force to 1e-9 relative (slip
+    equations G = t_T, solved by LU)."""
     from powdercompact.observers.history import history_columns
+    from powdercompact.solver import linear
 
+    calls = []
+    real = linear.SymmetricLDL.solve_unsymmetric
+
+    def counted(self, K, b):
+        calls.append(K.shape[0])
+        return real(self, K, b)
+
+    monkeypatch.setattr(linear.SymmetricLDL, "solve_unsymmetric", counted)
     plain, _, dp = _octant()
     none, _, dn = _octant("none")
+    assert calls == [] and dp.solver.stats["fallback"] == 0
     zero, model, _ = _octant({"coulomb": 0.0})
+    assert calls
     assert _bits(plain) == _bits(none)
     assert dp.cell.u.tobytes() == dn.cell.u.tobytes() and dn.cell.friction == {}
     assert len(zero) == len(plain)
