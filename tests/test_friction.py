@@ -279,8 +279,9 @@ def test_the_friction_key_tells_what_is_wrong_and_what_is_allowed():
 
 def test_every_wall_shape_takes_friction_and_none_is_not_written():
     """The key is ContactWall's: a wall class that declares nothing of it (here a sphere and
-    a plane) has it, "none" by default, curved or not; a wall in 3D refuses it by name; a
-    scene writes friction only when it is not "none" (its run.json as before the key)."""
+    a plane) has it, "none" by default, curved or not, and a plane of the 3D cell too (its
+    refusals, the lattice planes that turn: tests/test_friction_3d.py); a scene writes friction
+    only when it is not "none" (its run.json as before the key)."""
     plane = PlaneWall("w", np.zeros(0, dtype=np.int64), 1.0)
     assert plane.friction == Friction() and not plane.friction.active
     plane.friction = {"coulomb": 0.25}
@@ -290,8 +291,8 @@ def test_every_wall_shape_takes_friction_and_none_is_not_written():
     sphere.friction = "sticking"
     assert sphere.friction == Friction("sticking")
     cube = PlaneWall("x", np.zeros(0, dtype=np.int64), 1.0, normal=(-1.0, 0.0, 0.0))
-    with pytest.raises(ValueError, match='in 3D allowed: "none"'):
-        cube.friction = "sticking"
+    cube.friction = "sticking"
+    assert cube.friction == Friction("sticking")
     sc = Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.1}]},
                                "walls": {"top": {"friction": "none"}}})
     assert sc.to_dict()["walls"]["top"] == {"shape": "plane"} and sc.wall_friction() == {}
