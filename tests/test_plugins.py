@@ -104,8 +104,10 @@ def test_cyclic_load_path_loops_between_its_densities(plugins):
     """Two unload-reload loops between 0.74 and 0.75: density peaks at 0.75 three times (the
     first loading and each reload), falls to 0.74 twice, and the retreating wall leaves the
     particle (Sz = 0) before each valley; each reload comes back to the first peak's stress
-    (recorded 0.5748 at level 0 with the sphere's default surface x 8 and implicit events;
-    0.467 unrefined with landed events; to 1e-3: elastic shakedown)."""
+    (recorded 0.5551 at level 0 with the sphere's default surface x 8 and implicit events,
+    0.5748 while the line search shortened a new contact set's step onto its targets, which
+    left nodes off the walls; 0.467 unrefined with landed events; to 1e-3: elastic
+    shakedown)."""
     scene = load_scene(PLUGINS / "powdercompact-cyclic" / "cyclic.toml")
     assert scene.walls() == ("top", "lateral")
     history = run_scene(scene)
@@ -118,7 +120,7 @@ def test_cyclic_load_path_loops_between_its_densities(plugins):
     assert np.abs(d[peaks] - 0.75).max() <= 1e-9 and np.abs(d[valleys] - 0.74).max() <= 1e-9
     assert (Sz[valleys] == 0).all()
     assert np.abs(Sz[peaks] - Sz[peaks[0]]).max() <= 1e-3 * Sz[peaks[0]]
-    assert Sz[peaks[0]] == pytest.approx(0.5748, abs=2e-3)
+    assert Sz[peaks[0]] == pytest.approx(0.5551, abs=2e-3)
 
 
 def test_heckel_comparator_predicts_its_formula(plugins):

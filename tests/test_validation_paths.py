@@ -28,17 +28,19 @@ SCENES = Path(__file__).parents[1] / "examples" / "scenes"
 
 # Recorded values of our own (not the paper's), to catch a change of results in either
 # direction: examples/scenes/isostatic.toml and closed_die.toml (Q4/P0 level 1, surface x 8,
-# implicit events, finite strain) run to Ez = -0.13 and -0.40 (47 and 64 increments), at commit
-# 090f867 (level 3 unrefined with landed events before it: 1.799 at 0.104, 1.602 at 0.320,
-# drop 0.109, crossing 0.793). Bands, each twice a
+# implicit events, finite strain) run to Ez = -0.13 and -0.40 (47 and 66 increments), re-recorded
+# when the line search began to take a new contact set's step onto its targets whole (a node
+# the old step left up to 0.003 R0 off its wall: docs/validation.md; before: closed die 1.694
+# at 0.278, drop 0.115, crossing 0.796; level 3 unrefined with landed events before that: 1.799
+# at 0.104, 1.602 at 0.320, drop 0.109, crossing 0.793). Bands, each twice a
 # permitted drift: pz_bar 1 % (a change of increment sequence may move a quantity at the
 # documented strains by 0.5 %); the strain of a minimum +-0.02 (it moves by whole increments,
 # the step cap is 0.01); the drop 1 - a/b, with a and b each within 1 %, +-0.018 absolute; the
 # Ar/Az crossing density 2 % (the density from the discretised particle volume shifts it by up
 # to 1 % at coarse meshes).
 BAND, STRAIN_BAND, DROP_BAND, DENSITY_BAND = 0.01, 0.02, 0.018, 0.02
-RECORDED = {"isostatic_min": (1.914, 0.107), "closed_die_min": (1.694, 0.278),
-            "drop": 0.115, "crossing": 0.796}
+RECORDED = {"isostatic_min": (1.914, 0.107), "closed_die_min": (1.696, 0.305),
+            "drop": 0.114, "crossing": 0.794}
 
 
 def _run(name, to_Ez):
@@ -84,12 +86,12 @@ def test_isostatic_minimum_is_1_92(isostatic):
 
 
 def test_closed_die_minimum_lies_at_thirty_percent_strain(closed_die):
-    """Paper 4.3.1: about -Ez = 0.30; bound +-0.07 (issue 5). Met: 0.278."""
+    """Paper 4.3.1: about -Ez = 0.30; bound +-0.07 (issue 5). Met: 0.305."""
     assert pz_minimum(closed_die)[1] == pytest.approx(0.30, abs=0.07)
 
 
 def test_closed_die_minimum_is_13_percent_lower(isostatic, closed_die):
-    """Paper 4.3.1: about 13 % lower; bound +-4 points (issue 5). Met: 11.5 % (1.694 / 1.914)."""
+    """Paper 4.3.1: about 13 % lower; bound +-4 points (issue 5). Met: 11.4 % (1.696 / 1.914)."""
     drop = 1 - pz_minimum(closed_die)[0] / pz_minimum(isostatic)[0]
     assert drop == pytest.approx(0.13, abs=0.04)
 

@@ -39,9 +39,12 @@ SCENES = Path(__file__).parents[1] / "examples" / "scenes"
 # documented strains; yield stresses are read at a strain offset, so the same band. The
 # plane-strain median (12 rows) re-recorded when contact events came to be located on the gap
 # (2026-12-16): fewer rows sit just short of a node's touch, and the median of the saw-tooth
-# moved from 1.141 to 1.166 (pz at -Ez = 0.3: 1.196 -> 1.195).
+# moved from 1.141 to 1.166 (pz at -Ez = 0.3: 1.196 -> 1.195). Re-recorded on the default
+# surface x 8 with implicit events when the line search began to take a new contact set's step
+# onto its targets whole: the old step left a node 0.014 R0 off the wall in this run (pz at
+# -Ez = 0.3 1.2156 -> 1.2512, median 1.2352 -> 1.2403; docs/validation.md).
 BAND = 0.01
-RECORDED_PLANE = {"pz_at_0.3": 1.2156, "median_0.25_0.35": 1.2352}
+RECORDED_PLANE = {"pz_at_0.3": 1.2512, "median_0.25_0.35": 1.2403}
 # yield points (Sr, Sz)/sigma_y, signed (compression < 0), in the order of DIRECTIONS
 RECORDED_SR = [-0.4956, -0.6912, -0.6914, -0.691, -0.6893, -0.6853, -0.359, -0.1597, 0.0]
 RECORDED_SZ = [0.0, -0.4667, -0.4693, -0.4769, -0.4815, -0.4862, -0.4882, -0.4808, -0.4725]
@@ -121,24 +124,24 @@ def test_plane_strain_cylinder_as_recorded(plane_strain):
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="1.2156 at -Ez = 0.3 (+5.3 %) at level 1 with the surface x 8 (level 2: "
-                   "1.2151; level 3: 1.191-1.198, +3.1-3.8 %): the surface-refined cylinder "
+                   reason="1.2512 at -Ez = 0.3 (+8.4 %) at level 1 with the surface x 8 (level 2: "
+                   "1.2159, +5.3 %; level 3: 1.1953, +3.5 %): the surface-refined cylinder "
                    "stays above the 3 % bound (docs/validation.md); pinned in "
                    "test_plane_strain_cylinder_as_recorded")
 def test_plane_strain_cylinder_settles_near_2_over_sqrt3(plane_strain):
     """Paper 4.1.2: pz/sigma_y at -Ez = 0.3 within 3 % of 2/sqrt(3) (issue 5's bound). Not met:
-    1.2156 (+5.3 %)."""
+    1.2512 (+8.4 %)."""
     pz = float(np.interp(0.3, -plane_strain["Ez"], plane_strain["pz_sy"]))
     assert pz == pytest.approx(2 / np.sqrt(3), rel=0.03)
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="median 1.2352 (+7.0 %; with the surface x 8 level 2 1.2181, level 3 "
-                   "1.199, +3.9 %); the level-3 unrefined mesh's 1.166 (+1.0 %) was inside the "
+                   reason="median 1.2403 (+7.4 %; with the surface x 8 level 2 1.2221, level 3 "
+                   "1.199, +3.8 %); the level-3 unrefined mesh's 1.166 (+1.0 %) was inside the "
                    "bound by the low side of its saw-tooth (docs/validation.md)")
 def test_plane_strain_median_settles_near_2_over_sqrt3(plane_strain):
     """The same bound on the running level of the saw-tooth: the median over -Ez 0.25-0.35.
-    Not met: 1.2352 (+7.0 %)."""
+    Not met: 1.2403 (+7.4 %)."""
     h = plane_strain
     window = (-h["Ez"] >= 0.25) & (-h["Ez"] <= 0.35)
     assert float(np.median(h["pz_sy"][window])) == pytest.approx(2 / np.sqrt(3), rel=0.03)
