@@ -188,16 +188,14 @@ def test_the_shipped_calibration_comes_from_a_convergence_study():
 # The shipped calibration (uniaxial to -Ez 0.3 on the compiled core: Q4/P0 levels 1-4 landed and
 # implicit, Q4/P0 with surface x8 levels 1-3 landed and implicit, Q9/P1 1-2; docs/accuracy.md)
 # has no discretisation estimated within 0.02: per quantity at its point, error plus that
-# reference's band, the most accurate, Q4/P0 level 3 with surface x8 and implicit events, is
-# at 0.0379 at pz at -Ez 0.225 (its own value is the reference there, whose band is 0.0379:
-# the implicit x8 ladder's levels 1-3 give 1.7060, 1.6946, 1.6734, a divergent sequence whose
-# band is three times the last change, 1.3 %, the remaining tooth of the contact growing node
-# by node). 0.0379 > 0.02, so the scene is refused with that message; strict, so a
-# calibration that meets 0.02 makes this test pass and the mark must go.
+# reference's band, the most accurate, Q4/P0 level 3 with surface x8 (landed), is at 0.0417 at
+# pz at -Ez 0.225, whose reference band is 0.0417 (a divergent sequence on the x8 ladder, its
+# band three times the last change: the remaining tooth of the contact growing node by node).
+# 0.0417 > 0.02, so the scene is refused with that message; strict, so a calibration that
+# meets 0.02 makes this test pass and the mark must go.
 @pytest.mark.xfail(strict=True, raises=SceneError,
                    reason="no calibrated uniaxial discretisation meets 0.02: the best, Q4/P0 "
-                   "level 3 with surface x8 and implicit events, is estimated at 0.0379 (pz "
-                   "at -Ez 0.225)")
+                   "level 3 with surface x8, is estimated at 0.0417 (pz at -Ez 0.225)")
 @pytest.mark.slow  # one uniaxial run on the chosen mesh: minutes on two shared cores
 def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp_path):
     """The scene asks for 0.02 on the calibrated path and range; every quantity the study
@@ -209,8 +207,8 @@ def test_a_target_of_002_gives_quantities_within_002_of_the_converged_values(tmp
 def test_a_target_of_006_gives_quantities_within_006_of_the_converged_values(tmp_path):
     """What the shipped calibration can meet, end to end in the default run: 0.06 picks Q4/P0
     level 1 with surface x4 and implicit events (estimated 0.0474 at pz at -Ez 0.3: its error
-    there, 0.0315, plus that reference's band, 0.0159; calibrated at 0.34 s, 256
-    factorisations, where the default surface x8 is estimated at 0.0574); run from the scene,
+    there plus that reference's band, 0.0159; calibrated at 0.58 s, 256 factorisations, where
+    the default surface x8 is estimated at 0.0618); run from the scene,
     every quantity is within 0.06 of the extrapolated values, and the largest distance is the
     calibration's measured error (the run is deterministic)."""
     choice, worst = _within_target(0.06, tmp_path)
@@ -243,15 +241,15 @@ def _within_target(target, tmp_path):
 
 def test_the_shipped_calibration_refuses_002_naming_the_best():
     """What the slow test above meets today, checked in the default run: the refusal names
-    Q4/P0 level 3 with surface x8 and implicit events and its estimated error (0.0379, the
-    shipped calibration: comment above)."""
+    Q4/P0 level 3 with surface x8 (landed) and its estimated error (0.0417, the shipped
+    calibration: comment above)."""
     with pytest.raises(SceneError) as exc:
         Scene.model_validate({"load": {"stage": [{"kind": "uniaxial", "to_Ez": -0.3}]},
                               "accuracy": {"target": 0.02}})
     msg = str(exc.value)
     assert "no calibrated uniaxial discretisation meets 0.02" in msg
-    assert "Q4/P0 level 3, surface_refinement 8, contact_events implicit" in msg
-    assert "estimated at 0.0379 " in msg
+    assert "Q4/P0 level 3, surface_refinement 8, grading 4" in msg
+    assert "estimated at 0.0417 " in msg
 
 
 def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
@@ -265,8 +263,8 @@ def test_the_shipped_calibration_gives_a_mesh_for_a_loose_target():
 # point): 0.3 gives Q4/P0 level 1 with implicit events (0.207 = its error of Sz at -Ez 0.075,
 # 0.1974, plus that reference's band, 0.0096; 0.100 s against 0.101 s for the same mesh with
 # landed events, estimated 0.205: the cheapest by a millisecond of the machine that made the
-# calibration); 0.05 gives level 1 with surface x4 and implicit events (0.0474, 0.34 s), a
-# knob run about the default level 1 with surface x8 (estimated 0.0574).
+# calibration); 0.05 gives level 1 with surface x4 and implicit events (0.0474, 0.58 s), a
+# knob run about the default level 1 with surface x8 (estimated 0.0618).
 @pytest.mark.parametrize("target, told", [
     ("0.3", "Q4/P0, level 1, grading 4 (chosen for [accuracy] target 0.3: estimated error "
             "0.207, step cap 0.01, tolerance 1e-08, contact events implicit)"),
