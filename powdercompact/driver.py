@@ -20,7 +20,6 @@ from powdercompact.solver.active_set import solve_with_contact
 from powdercompact.solver.contact_events import deepest_entry, locate_contact
 from powdercompact.solver.counters import Counts
 from powdercompact.solver.friction import FrictionStart, initial_history, updated_history
-from powdercompact.solver.friction_3d import updated_history as updated_history_3d
 from powdercompact.solver.landing import Lander
 from powdercompact.solver.linear import default_solver
 from powdercompact.solver.newton import NewtonOptions
@@ -257,9 +256,7 @@ class Driver:
         active = self._all(res.active or {})
         c.u, c.material, c.active = res.u, res.state, active
         if c.friction:
-            solid = self.model.mesh.nodes.shape[1] == 3  # tangents of two components
-            update = updated_history_3d if solid else updated_history
-            c.friction = update(c.friction, res.friction, self.model.walls)
+            c.friction = updated_history(c.friction, res.friction, self.model.walls)
         c.positions = {**c.positions, **positions}
         for label, pos in positions.items():  # where the committed solve put them
             self.model.walls[label].position = pos

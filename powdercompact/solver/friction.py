@@ -278,8 +278,10 @@ def initial_history(walls) -> dict:
 def updated_history(history, results, walls) -> dict:
     """The slip history (driver.CellState.friction) after a converged increment whose
     ``result.friction`` is ``results``: the states of the held nodes (every other candidate
-    0), their slip increments added to the accumulated slip and mu t_N |w_T| = -t_T w_T to the
-    dissipation (slipping nodes only: a sticking node has not moved, to round-off)."""
+    0), their slip increments added to the accumulated slip and mu t_N |w_T| = -t_T . w_T to
+    the dissipation (slipping nodes only: a sticking node has not moved, to round-off). w_T and
+    t_T are (n,) in the sections and (n, 2) in 3D (solver.friction_3d): |w_T| is the slip
+    vector's length, t_T . w_T its dot product there."""
     out = dict(history)
     for label, (nodes, states, w_T, t_T, _) in (results or {}).items():
         at = candidate_index(walls[label], nodes)
@@ -287,8 +289,13 @@ def updated_history(history, results, walls) -> dict:
         state = np.zeros_like(history[f"{label}.state"])
         state[at] = states
         slip = np.array(history[f"{label}.slip"], dtype=np.float64)
-        slip[at[slipping]] += np.abs(w_T[slipping])
-        work = float(history[f"{label}.dissipation"]) - float((t_T * w_T)[slipping].sum())
+        if w_T.ndim == 1:
+            length, power = np.abs(w_T), t_T * w_T
+        else:
+            length, power = np.sqrt(np.einsum("nk,nk->n", w_T, w_T)), np.einsum(
+                "nk,nk->n", t_T, w_T)
+        slip[at[slipping]] += length[slipping]
+        work = float(history[f"{label}.dissipation"]) - float(power[slipping].sum())
         out.update({f"{label}.state": state, f"{label}.slip": slip,
                     f"{label}.dissipation": np.array(work)})
     for label, w in walls.items():  # a wall with friction that holds no node now

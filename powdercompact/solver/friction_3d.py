@@ -280,25 +280,3 @@ def wall_measures(tan, X, u, f_int, start, dim=3) -> dict:
     (the friction's components) and the normal one t_N (n,) of each node of ``tan``."""
     t_T, t_N = _reactions(tan, f_int)
     return {"w_T": slip_increment(tan, X, u, start) * tan.mask, "t_T": t_T, "t_N": t_N}
-
-
-def updated_history(history, results, walls) -> dict:
-    """The slip history after a converged increment (solver.friction.updated_history with the
-    vectors): each slipping node's |w_T| added to its accumulated slip, -t_T . w_T = mu t_N
-    |w_T| to the dissipation."""
-    out = dict(history)
-    for label, (nodes, states, w_T, t_T, _) in (results or {}).items():
-        at = candidate_index(walls[label], nodes)
-        slipping = states != STICK
-        state = np.zeros_like(history[f"{label}.state"])
-        state[at] = states
-        slip = np.array(history[f"{label}.slip"], dtype=np.float64)
-        slip[at[slipping]] += np.sqrt(np.einsum("nk,nk->n", w_T, w_T))[slipping]
-        work = (float(history[f"{label}.dissipation"])
-                - float(np.einsum("nk,nk->n", t_T, w_T)[slipping].sum()))
-        out.update({f"{label}.state": state, f"{label}.slip": slip,
-                    f"{label}.dissipation": np.array(work)})
-    for label, w in walls.items():  # a wall with friction that holds no node now
-        if w.friction.active and label not in (results or {}) and f"{label}.state" in out:
-            out[f"{label}.state"] = np.zeros_like(history[f"{label}.state"])
-    return out
