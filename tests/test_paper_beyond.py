@@ -140,7 +140,10 @@ def test_the_friction_yield_figures_hold_every_law_and_density(tmp_path):
         assert {r[0] for r in rows[1:]} == beyond.series(f.name)
         for k, law in enumerate(beyond.FRICTION_LAWS):  # each series is its own surface
             for d in (0.8, 0.9):
-                Sm = [float(r[1]) for r in rows[1:] if r[0] == beyond.yield_label(law, d)]
-                assert len(Sm) == 9
-                assert np.abs(Sm).max() == pytest.approx((1.0 + 0.1 * k) * d, rel=1e-12)
+                pts = np.array([[float(r[1]), float(r[2])] for r in rows[1:]
+                                if r[0] == beyond.yield_label(law, d)])
+                assert len(pts) == 9
+                assert np.abs(pts[:, 0]).max() == pytest.approx((1.0 + 0.1 * k) * d, rel=1e-12)
+                # drawn around the origin, so the line follows the surface
+                assert np.all(np.diff(np.arctan2(pts[:, 1], pts[:, 0])) > 0)
     assert "sticking, density 0.8 surface" in beyond.yield_figures(tmp_path, {})[0].missing

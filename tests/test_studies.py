@@ -35,7 +35,7 @@ from powdercompact.studies.runs import (
     run_dir,
     run_many,
 )
-from powdercompact.studies.yield_point import YieldNotFound, yield_point
+from powdercompact.studies.yield_point import YieldNotFound, YieldPoint, yield_point
 
 # the unrefined surface and landed contact events these studies' numbers were recorded on
 LEVEL0 = {"mesh": {"level": 0, "surface_refinement": 1}}
@@ -234,6 +234,13 @@ def test_plateau_yield_of_a_bilinear_history_is_analytic():
     assert q.stress == pytest.approx(1.0, abs=1e-9)
     with pytest.raises(YieldNotFound):
         yield_point(bilinear(hardening=100.0), "plateau", fraction=0.05)
+
+
+def test_a_yield_point_tells_its_mean_and_deviatoric_stress():
+    """Sm = (2 Sr + Sz) / 3 and S = Sz - Sr (the paper's eqs. 6-7) of a point at Sr = 0.3,
+    Sz = 0.9: 0.5 and 0.6, exactly."""
+    p = YieldPoint(0.0, 0.3, 0.9, 0.0, -1.0)
+    assert (p.Sm_sy, p.S_sy) == pytest.approx((0.5, 0.6), rel=1e-15)
 
 
 def test_yield_point_with_a_start_row_and_a_short_history():

@@ -1291,6 +1291,19 @@ MUTATIONS = [
       'if solid and self.geometry.array in ("bcc", "fcc") and shape.law.active:',
       'if False:',
       (f"{F3}::test_the_lattice_cells_refuse_friction_by_name",)),
+    # modules the change touched that had none: the constraints' slip equations in 3D
+    # (solver/constraints.py), the yield surfaces' drawing order (paper/figures/
+    # yield_surfaces.py), a yield point's mean and deviatoric stress (studies/yield_point.py)
+    M("constraints.slip_not_linearised", "powdercompact/solver/constraints.py",
+      'if self.slip is not None and hasattr(self.slip, "linearise"):', "if False:",
+      (f"{F3}::test_a_block_in_partial_slip_stays_and_newton_converges_quadratically",)),
+    M("yield_surfaces.points_in_probe_order", "powdercompact/paper/figures/yield_surfaces.py",
+      "order = np.argsort(np.arctan2(y, x))", "order = np.arange(len(x))",
+      ("tests/test_paper_beyond.py::test_the_friction_yield_figures_hold_every_law_and_density",)),
+    M("yield_point.Sm_is_S", "powdercompact/studies/yield_point.py",
+      "return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[0]",
+      "return mean_and_deviatoric(self.Sz_sy, self.Sr_sy)[1]",
+      ("tests/test_studies.py::test_a_yield_point_tells_its_mean_and_deviatoric_stress",)),
 ]
 
 def _copy_tree(dest: Path) -> None:
